@@ -1,1 +1,24 @@
-//! (stub)
+//! The Ergon pipeline: model text to trajectories.
+//!
+//! This crate owns the glue between the layers: parse (`ergon-syntax`) and elaborate
+//! (`ergon-model`) a model, derive Lagrange's equations (`ergon-mech`), lower them to one tape
+//! program with frozen discontinuities ([`lower`]) and compile it (`ergon-tape`), and integrate
+//! the first-order system (`ergon-solve`) while evaluating the output list at every print time.
+//! It returns data (tables, statistics, typed errors with spans); it does no terminal I/O and
+//! knows nothing of command-line flags, file formats of the output, or exit codes — those
+//! belong to the `ergon` binary.
+
+pub mod lower;
+mod pipeline;
+mod printing;
+pub mod problems;
+mod system;
+
+pub use pipeline::{
+    compile, load, Backend, Compiled, EngineError, Loaded, Run, RunFailure, RunOptions,
+};
+pub use printing::{equations_latex, equations_text};
+pub use system::MechSystem;
+
+pub use ergon_model::{Model, SimValues, Values};
+pub use ergon_solve::{Method, Stats};

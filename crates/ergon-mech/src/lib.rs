@@ -1,1 +1,207 @@
-//! (stub)
+//! Lagrange's equations from energy statements.
+//!
+//! This crate owns the mechanics: given the generalized coordinates (each with its velocity and
+//! acceleration symbols), the Lagrangian `L = T - V` (any function of `q`, `q'` and `t`, quadratic
+//! or not), an optional Rayleigh dissipation function `D`, an optional power statement `P` and
+//! generalized forces `Q`, it derives the mass matrix `M = ∂²L/∂q'∂q'` and the right-hand side
+//! `f = ∂L/∂q − (∂²L/∂q'∂q)·q' − ∂²L/∂q'∂t − ∂D/∂q' + ∂P/∂q' + Q`, so that `M·q'' = f`.
+//! `M⁻¹·f` is never formed symbolically: the numerics solve `M·q'' = f` at each evaluation.
+//! It depends only on the symbolic core (`ergon-sym`); it knows nothing of files, syntax,
+//! compilation or solvers.
+//!
+//! The velocity-coupling terms `(∂²L/∂q'∂q)·q' + ∂²L/∂q'∂t` are computed as one total time
+//! derivative of the momenta `p = ∂L/∂q'` with `q''` set to zero, which is one pass over the
+//! DAG per momentum instead of `n` partial derivatives.
+
+use ergon_sym::{ExprId, Pool, TimeDerivative};
+
+/// One generalized coordinate: the symbols of its position, velocity and acceleration.
+#[derive(Clone, Debug)]
+pub struct Coordinate {
+    /// The name as the user wrote it, for messages.
+    pub name: String,
+    /// Position symbol `q`.
+    pub q: ExprId,
+    /// Velocity symbol `q'`.
+    pub qd: ExprId,
+    /// Acceleration symbol `q''`.
+    pub qdd: ExprId,
+}
+
+/// The energy statements of a holonomic mechanical system.
+#[derive(Clone, Debug)]
+pub struct LagrangianSystem {
+    /// The time symbol.
+    pub time: ExprId,
+    /// The generalized coordinates, in order.
+    pub coords: Vec<Coordinate>,
+    /// The Lagrangian `L` (for example `T - V`).
+    pub lagrangian: ExprId,
+    /// Rayleigh's dissipation function `D`, if any.
+    pub dissipation: Option<ExprId>,
+    /// A power statement `P`; the generalized force on `q` is `∂P/∂q'`.
+    pub power: Option<ExprId>,
+    /// Generalized force on each coordinate (`None` means zero). Same length as `coords`.
+    pub forces: Vec<Option<ExprId>>,
+}
+
+/// The equations of motion `M·q'' = f`.
+#[derive(Clone, Debug)]
+pub struct Equations {
+    /// The symmetric mass matrix, full storage: `mass[i][j] == mass[j][i]`.
+    pub mass: Vec<Vec<ExprId>>,
+    /// The right-hand side `f`.
+    pub rhs: Vec<ExprId>,
+}
+
+impl Equations {
+    /// Number of coordinates.
+    pub fn dim(&self) -> usize {
+        self.rhs.len()
+    }
+}
+
+/// Why the equations could not be derived, in the user's terms.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MechError {
+    /// An energy statement involves an acceleration.
+    #[error("the {statement} involves the acceleration `{accel}`; energies may use only positions, velocities and time")]
+    AccelerationInEnergy {
+        /// Which statement ("kinetic energy", "dissipation function", ...).
+        statement: &'static str,
+        /// The acceleration found, as written (`q''`).
+        accel: String,
+    },
+    /// A generalized force involves an acceleration.
+    #[error("the force on `{coord}` involves the acceleration `{accel}`; forces may use only positions, velocities and time")]
+    AccelerationInForce {
+        /// The coordinate the force acts on.
+        coord: String,
+        /// The acceleration found.
+        accel: String,
+    },
+    /// A coordinate carries no inertia, so its equation has no `q''` term.
+    #[error("coordinate `{coord}` has no inertia: the kinetic energy does not depend on `{coord}'`, so its equation of motion does not involve `{coord}''`")]
+    NoInertia {
+        /// The coordinate.
+        coord: String,
+    },
+    /// The number of forces does not match the number of coordinates.
+    #[error("{forces} forces given for {coords} coordinates")]
+    ForceCount {
+        /// Forces given.
+        forces: usize,
+        /// Coordinates.
+        coords: usize,
+    },
+}
+
+/// Derive `M·q'' = f` from the energy statements.
+///
+/// # Example
+/// ```
+/// use ergon_sym::Pool;
+/// use ergon_mech::{derive, Coordinate, LagrangianSystem};
+/// let mut p = Pool::new();
+/// let (t, x, xd, xdd) = (p.symbol("t"), p.symbol("x"), p.symbol("x'"), p.symbol("x''"));
+/// let (m, k) = (p.symbol("m"), p.symbol("k"));
+/// // L = 1/2 m x'^2 - 1/2 k x^2
+/// let half = p.rational(1, 2);
+/// let xd2 = p.powi(xd, 2);
+/// let x2 = p.powi(x, 2);
+/// let tk = p.product(&[half, m, xd2]);
+/// let vk = p.product(&[half, k, x2]);
+/// let l = p.sub(tk, vk);
+/// let sys = LagrangianSystem { time: t, coords: vec![Coordinate { name: "x".into(), q: x, qd: xd, qdd: xdd }],
+///     lagrangian: l, dissipation: None, power: None, forces: vec![None] };
+/// let eq = derive(&mut p, &sys).unwrap();
+/// assert_eq!(eq.mass[0][0], m);
+/// assert_eq!(p.display(eq.rhs[0]).to_string(), "-k*x");
+/// ```
+pub fn derive(pool: &mut Pool, sys: &LagrangianSystem) -> Result<Equations, MechError> {
+    let n = sys.coords.len();
+    if sys.forces.len() != n {
+        return Err(MechError::ForceCount {
+            forces: sys.forces.len(),
+            coords: n,
+        });
+    }
+    check_no_acceleration(pool, sys, sys.lagrangian, "Lagrangian")?;
+    if let Some(d) = sys.dissipation {
+        check_no_acceleration(pool, sys, d, "dissipation function")?;
+    }
+    if let Some(p) = sys.power {
+        check_no_acceleration(pool, sys, p, "power statement")?;
+    }
+    for (c, f) in sys.coords.iter().zip(&sys.forces) {
+        if let Some(f) = *f {
+            if let Some(a) = acceleration_in(pool, sys, f) {
+                return Err(MechError::AccelerationInForce {
+                    coord: c.name.clone(),
+                    accel: a,
+                });
+            }
+        }
+    }
+
+    let zero = pool.zero();
+    // d/dt along the motion with q'' = 0: gives (∂p/∂q)·q' + ∂p/∂t.
+    let mut dt0 = TimeDerivative::new(
+        sys.time,
+        sys.coords.iter().flat_map(|c| [(c.q, c.qd), (c.qd, zero)]),
+    );
+    let mut mass = vec![vec![zero; n]; n];
+    let mut rhs = Vec::with_capacity(n);
+    for (j, cj) in sys.coords.iter().enumerate() {
+        let p_j = pool.diff(sys.lagrangian, cj.qd);
+        for (k, ck) in sys.coords.iter().enumerate().skip(j) {
+            let m = pool.diff(p_j, ck.qd);
+            mass[j][k] = m;
+            mass[k][j] = m;
+        }
+        let mut terms = vec![pool.diff(sys.lagrangian, cj.q)];
+        let coupling = dt0.apply(pool, p_j);
+        terms.push(pool.neg(coupling));
+        if let Some(d) = sys.dissipation {
+            let dd = pool.diff(d, cj.qd);
+            terms.push(pool.neg(dd));
+        }
+        if let Some(p) = sys.power {
+            terms.push(pool.diff(p, cj.qd));
+        }
+        if let Some(f) = sys.forces[j] {
+            terms.push(f);
+        }
+        rhs.push(pool.sum(&terms));
+    }
+    for (j, c) in sys.coords.iter().enumerate() {
+        if mass[j].iter().all(|&m| m == zero) {
+            return Err(MechError::NoInertia {
+                coord: c.name.clone(),
+            });
+        }
+    }
+    Ok(Equations { mass, rhs })
+}
+
+fn check_no_acceleration(
+    pool: &mut Pool,
+    sys: &LagrangianSystem,
+    e: ExprId,
+    statement: &'static str,
+) -> Result<(), MechError> {
+    match acceleration_in(pool, sys, e) {
+        Some(accel) => Err(MechError::AccelerationInEnergy { statement, accel }),
+        None => Ok(()),
+    }
+}
+
+fn acceleration_in(pool: &mut Pool, sys: &LagrangianSystem, e: ExprId) -> Option<String> {
+    sys.coords
+        .iter()
+        .find(|c| pool.depends_on(e, c.qdd))
+        .map(|c| format!("{}''", c.name))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,1 +1,24 @@
-//! (stub)
+//! Tables, CSV and plots of simulated time histories. This crate owns everything Ergon writes
+//! for a person or a spreadsheet to read: the printed listing (Fortran `Ew.d` as in the 1973
+//! listings, or a printf-style format), CSV files that are never left half-written looking
+//! complete, and PNG/SVG report figures. It takes names and numbers only and must not depend on
+//! the syntax, symbolic or solver crates, so that any producer of a [`Table`] can use it. The
+//! number formatting is hand-written because no crate reproduces Fortran `E` editing or C's
+//! `%g` exactly; CSV goes through the csv crate and drawing through plotters, with an embedded
+//! font so that PNGs get text on machines without fontconfig.
+
+mod csv_sink;
+mod error;
+mod fortran;
+mod listing;
+mod number_format;
+mod plot;
+mod printf;
+mod table;
+
+pub use csv_sink::{write_csv, CsvSink};
+pub use error::OutputError;
+pub use listing::write_listing;
+pub use number_format::{Conversion, FormatError, NumberFormat, PrintfSpec, MAX_FIELD};
+pub use plot::{plot, plot_panels, Panel, PlotOptions, MAX_FIGURE_SIDE, MIN_FIGURE_SIDE};
+pub use table::Table;

@@ -1,1 +1,35 @@
-//! (stub)
+//! Numerics of Ergon: explicit Runge–Kutta integration of a first-order system with print-time
+//! landing, error control and location of mode switches, plus the per-evaluation solve of the
+//! mass-matrix system M·q'' = f. The crate works only on the [`OdeSystem`] trait and plain
+//! slices: it must not depend on the model language, the symbolic layer, the compiled tape or
+//! any output code, so that integrators can be tested on hand-written systems and reused by
+//! any front end. The diffsol crate was evaluated (research/crates.md §1) and will provide the
+//! stiff BDF method later; the explicit RK engine and the LEANS III methods are written here
+//! by hand because no crate offers Merson's and England's formulas with the 1973 halve/double
+//! step rules, print-time landing and frozen-mode switch location together. DOP853 is
+//! Hairer's, with his 5th- and 3rd-order error estimators. The mass-matrix solve uses
+//! nalgebra's Cholesky and LU (fast at these sizes, research/crates.md §4) with a hand-written
+//! Hager condition estimate, which nalgebra lacks.
+
+mod control;
+mod dop853;
+mod driver;
+mod error;
+mod mass;
+mod method;
+mod rk;
+mod settings;
+mod switching;
+mod system;
+mod tableau;
+
+pub use dop853::DOP853;
+pub use driver::integrate;
+pub use error::IntegrationError;
+pub use mass::{LinearError, MassSolver, RCOND_MIN};
+pub use method::Method;
+pub use settings::{ErrorNorm, Flow, Settings, Stats};
+pub use system::{OdeSystem, SystemError};
+pub use tableau::{
+    ErrorEstimate, Tableau, DOPRI5, ENGLAND_ONE_STEP, ENGLAND_TWO_STEP, EULER, MERSON, RK4,
+};

@@ -1,0 +1,81 @@
+//! Benchmarks of the whole pipeline on the shared reference problems:
+//! derivation + compilation of the n-link pendulum, and one right-hand-side evaluation of
+//! compiled code against a hand-written Rust function for the same 5-link system.
+//!
+//! `cargo bench -p ergon-engine --bench pipeline`
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use ergon_engine::problems::{nlink_hand_written, nlink_pendulum};
+use ergon_engine::{Backend, RunOptions};
+use ergon_solve::{MassSolver, OdeSystem};
+use std::hint::black_box;
+
+fn derive_and_compile(c: &mut Criterion) {
+    let mut group = c.benchmark_group("derive+compile");
+    group.sample_size(10);
+    for n in [5usize, 10, 20, 30] {
+        let src = nlink_pendulum(n, 0.2, 10.0);
+        group.bench_with_input(BenchmarkId::new("nlink", n), &src, |b, src| {
+            b.iter(|| {
+                let loaded = ergon_engine::load(src).expect("model");
+                black_box(ergon_engine::compile(loaded.model, Backend::Jit).expect("compile"))
+            })
+        });
+    }
+    group.finish();
+}
+
+fn rhs(c: &mut Criterion) {
+    let n = 5;
+    let compiled = {
+        let loaded = ergon_engine::load(&nlink_pendulum(n, 0.2, 10.0)).expect("model");
+        ergon_engine::compile(loaded.model, Backend::Jit).expect("compile")
+    };
+    let values = compiled.model.values(&[]).expect("values");
+    let y: Vec<f64> = (0..2 * n).map(|i| 0.1 + 0.05 * i as f64).collect();
+    let mut dy = vec![0.0; 2 * n];
+    let mut group = c.benchmark_group("rhs nlink5");
+    let mut sys = compiled.system(&values.params);
+    sys.update_modes(0.0, &y).unwrap();
+    group.bench_function("ergon compiled (M, f, solve)", |b| {
+        b.iter(|| sys.rhs(0.0, black_box(&y), &mut dy).unwrap())
+    });
+    let mut solver = MassSolver::new(n);
+    let mut m = vec![0.0; n * (n + 1) / 2];
+    let mut f = vec![0.0; n];
+    group.bench_function("hand-written Rust (M, f, solve)", |b| {
+        b.iter(|| {
+            nlink_hand_written(n, black_box(&y), &mut m, &mut f);
+            dy[n..].copy_from_slice(&f);
+            solver.solve(&m, &mut dy[n..]).unwrap();
+        })
+    });
+    let mut eval = compiled.evaluator();
+    let mut inputs = vec![0.0; 1 + 2 * n + values.params.len()];
+    inputs[1..1 + 2 * n].copy_from_slice(&y);
+    inputs[1 + 2 * n..].copy_from_slice(&values.params);
+    let mut outputs = vec![0.0; n * (n + 1) / 2 + n];
+    group.bench_function("ergon compiled (M, f only)", |b| {
+        b.iter(|| eval.eval(black_box(&inputs), &mut outputs))
+    });
+    group.bench_function("hand-written Rust (M, f only)", |b| {
+        b.iter(|| nlink_hand_written(n, black_box(&y), &mut m, &mut f))
+    });
+    group.finish();
+}
+
+fn simulate(c: &mut Criterion) {
+    let mut group = c.benchmark_group("simulate 10 s");
+    group.sample_size(10);
+    for n in [5usize, 20] {
+        let loaded = ergon_engine::load(&nlink_pendulum(n, 0.2, 10.0)).expect("model");
+        let compiled = ergon_engine::compile(loaded.model, Backend::Jit).expect("compile");
+        group.bench_function(BenchmarkId::new("nlink dopri5 rtol 1e-8", n), |b| {
+            b.iter(|| black_box(compiled.run(&RunOptions::default()).expect("run")))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, derive_and_compile, rhs, simulate);
+criterion_main!(benches);

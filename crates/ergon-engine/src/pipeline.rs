@@ -1,0 +1,453 @@
+//! Load, compile and run a model.
+
+use ergon_mech::{Coordinate, Equations, LagrangianSystem, MechError};
+use ergon_model::{Model, SimValues, Values, ValuesError};
+use ergon_solve::{
+    integrate, ErrorNorm, Flow, IntegrationError, Method, OdeSystem, Settings, Stats,
+};
+use ergon_sym::ExprId;
+use ergon_syntax::{Diagnostic, Span};
+use ergon_tape::{Evaluate, Interpreter, JitFunction, Program};
+
+use crate::lower::{lower, Disc, UnboundSymbol};
+use crate::system::MechSystem;
+
+/// A model that parsed and elaborated, with its warnings.
+pub struct Loaded {
+    /// The checked model.
+    pub model: Model,
+    /// Warnings (and notes) to show the user.
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// Parse and elaborate model text. On failure, every diagnostic found (errors and warnings).
+pub fn load(source: &str) -> Result<Loaded, Vec<Diagnostic>> {
+    let (module, mut diags) = ergon_syntax::parse(source);
+    if diags
+        .iter()
+        .any(|d| d.severity == ergon_syntax::Severity::Error)
+    {
+        return Err(diags);
+    }
+    match ergon_model::elaborate(&module, source) {
+        Ok((model, warnings)) => {
+            diags.extend(warnings);
+            Ok(Loaded {
+                model,
+                warnings: diags,
+            })
+        }
+        Err(more) => {
+            diags.extend(more);
+            Err(diags)
+        }
+    }
+}
+
+/// How compiled code is executed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Backend {
+    /// Native code from the Cranelift JIT (the default).
+    #[default]
+    Jit,
+    /// The tape interpreter (for tests and as a fallback).
+    Interpreter,
+}
+
+/// Something that stopped the pipeline.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum EngineError {
+    /// The equations could not be derived.
+    #[error("{error}")]
+    Mech {
+        /// What went wrong.
+        error: MechError,
+        /// Where, if known.
+        span: Option<Span>,
+    },
+    /// A value or setting of the run is invalid.
+    #[error("{0}")]
+    Values(#[from] ValuesError),
+    /// The method name is not known.
+    #[error("unknown integration method `{name}`")]
+    UnknownMethod {
+        /// The name given.
+        name: String,
+        /// Where it was written, if in the model.
+        span: Option<Span>,
+    },
+    /// Compilation failed (an internal error).
+    #[error("compilation failed: {0}")]
+    Compile(String),
+}
+
+impl EngineError {
+    /// The error as a diagnostic on the model source, when it has a place there.
+    pub fn to_diagnostic(&self) -> Option<Diagnostic> {
+        let (span, label, help) = match self {
+            EngineError::Mech { span: Some(s), .. } => (*s, "here", None),
+            EngineError::Values(ValuesError::BadSetting { span: Some(s), .. }) => {
+                (*s, "this value", None)
+            }
+            EngineError::Values(ValuesError::NotFinite { span: Some(s), .. }) => {
+                (*s, "defined here", None)
+            }
+            EngineError::UnknownMethod { span: Some(s), .. } => (
+                *s,
+                "not a method",
+                Some(format!("the methods are: {}", METHODS.join(", "))),
+            ),
+            _ => return None,
+        };
+        let mut d = Diagnostic::error(self.to_string(), span, label.to_string());
+        d.help = help;
+        Some(d)
+    }
+}
+
+/// The method names `ergon` accepts.
+pub const METHODS: &[&str] = &[
+    "euler", "rk4", "dopri5", "dop853", "leans1", "leans2", "leans3", "leans4", "leans5", "leans6",
+    "leans7",
+];
+
+/// A model with its derived and compiled equations, ready to run many times.
+pub struct Compiled {
+    /// The model.
+    pub model: Model,
+    /// The derived equations `M·q'' = f`.
+    pub equations: Equations,
+    dynamics: Program,
+    discs: Vec<Disc>,
+    outputs: Program,
+    outputs_need_accel: bool,
+    backend: Backend,
+    jit: Option<JitFunction>,
+}
+
+/// Derive and compile a model.
+pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineError> {
+    let lagrangian = model.lagrangian();
+    let coords: Vec<Coordinate> = model
+        .coords
+        .iter()
+        .map(|c| Coordinate {
+            name: c.name.clone(),
+            q: c.q,
+            qd: c.qd,
+            qdd: c.qdd,
+        })
+        .collect();
+    let system = LagrangianSystem {
+        time: model.time,
+        coords,
+        lagrangian,
+        dissipation: model.energies.dissipation,
+        power: model.energies.power,
+        forces: model.forces.clone(),
+    };
+    let equations = ergon_mech::derive(&mut model.pool, &system).map_err(|error| {
+        let span = match &error {
+            MechError::NoInertia { coord } => model
+                .coords
+                .iter()
+                .find(|c| &c.name == coord)
+                .map(|c| c.span),
+            MechError::AccelerationInEnergy { statement, .. } => match *statement {
+                "dissipation function" => model.energy_span("D"),
+                "power statement" => model.energy_span("P"),
+                _ => model
+                    .energy_span("L")
+                    .or(model.energy_span("T"))
+                    .or(model.energy_span("V")),
+            },
+            MechError::AccelerationInForce { .. } | MechError::ForceCount { .. } => None,
+        };
+        EngineError::Mech { error, span }
+    })?;
+    let n = model.coords.len();
+    let mut roots: Vec<ExprId> = Vec::with_capacity(n * (n + 1) / 2 + n);
+    for i in 0..n {
+        roots.extend_from_slice(&equations.mass[i][i..]);
+    }
+    roots.extend_from_slice(&equations.rhs);
+    let mut inputs = vec![model.time];
+    inputs.extend(model.coords.iter().map(|c| c.q));
+    inputs.extend(model.coords.iter().map(|c| c.qd));
+    let dynamic: Vec<ExprId> = inputs.clone();
+    inputs.extend(model.params.iter().map(|p| p.symbol));
+    let internal = |e: UnboundSymbol| EngineError::Compile(e.to_string());
+    let lowered = lower(&model.pool, &roots, &inputs, &dynamic, true).map_err(internal)?;
+
+    let out_roots: Vec<ExprId> = model.outputs.iter().map(|o| o.expr).collect();
+    let mut out_inputs = vec![model.time];
+    out_inputs.extend(model.coords.iter().map(|c| c.q));
+    out_inputs.extend(model.coords.iter().map(|c| c.qd));
+    out_inputs.extend(model.coords.iter().map(|c| c.qdd));
+    out_inputs.extend(model.params.iter().map(|p| p.symbol));
+    let outputs_need_accel = out_roots
+        .iter()
+        .any(|&e| model.coords.iter().any(|c| model.pool.depends_on(e, c.qdd)));
+    let out = lower(&model.pool, &out_roots, &out_inputs, &[], false).map_err(internal)?;
+    let jit = match backend {
+        Backend::Jit => Some(
+            JitFunction::compile(&lowered.program)
+                .map_err(|e| EngineError::Compile(e.to_string()))?,
+        ),
+        Backend::Interpreter => None,
+    };
+    Ok(Compiled {
+        model,
+        equations,
+        dynamics: lowered.program,
+        discs: lowered.discs,
+        outputs: out.program,
+        outputs_need_accel,
+        backend,
+        jit,
+    })
+}
+
+/// Options of one run, on top of the model's own settings.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// `--set NAME=VALUE` overrides of parameters and initial values.
+    pub overrides: Vec<(String, f64)>,
+    /// Method override.
+    pub method: Option<String>,
+    /// Relative tolerance override.
+    pub rtol: Option<f64>,
+    /// Absolute tolerance override.
+    pub atol: Option<f64>,
+    /// Error measure override: "mixed", "rel" or "abs". When `rtol` or `atol` is given
+    /// without it, the measure is "mixed".
+    pub error: Option<String>,
+    /// NMAX override.
+    pub nmax: Option<f64>,
+}
+
+/// Why a run stopped early.
+#[derive(Clone, Debug)]
+pub struct RunFailure {
+    /// The time of failure.
+    pub t: f64,
+    /// What happened, in the user's terms, with the state.
+    pub message: String,
+}
+
+/// The result of a run: the output table (possibly cut short), statistics and notices.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// Column names: `t`, then the outputs as written.
+    pub columns: Vec<String>,
+    /// One row per print time.
+    pub rows: Vec<Vec<f64>>,
+    /// Solver statistics.
+    pub stats: Stats,
+    /// The method used.
+    pub method: Method,
+    /// One-line notices (for example a LEANS method mapped to another).
+    pub notices: Vec<String>,
+    /// Set when the run failed; the rows up to the failure are kept.
+    pub failure: Option<RunFailure>,
+}
+
+impl Compiled {
+    /// Size of the compiled right-hand side, in tape instructions.
+    pub fn op_count(&self) -> usize {
+        self.dynamics.op_count()
+    }
+
+    /// The compiled dynamics program (inputs `[t, q, q', params, modes]`, outputs
+    /// `[M upper triangle, f, guards]`).
+    pub fn dynamics_program(&self) -> &Program {
+        &self.dynamics
+    }
+
+    /// A fresh evaluator of the right-hand side.
+    pub fn evaluator(&self) -> Box<dyn Evaluate> {
+        match (&self.jit, self.backend) {
+            (Some(j), Backend::Jit) => Box::new(j.clone()),
+            _ => Box::new(Interpreter::new(&self.dynamics).expect("a lowered program is valid")),
+        }
+    }
+
+    /// The first-order system for the given parameter values.
+    pub fn system(&self, params: &[f64]) -> MechSystem {
+        MechSystem::new(
+            self.model.coords.len(),
+            self.evaluator(),
+            params,
+            self.discs.clone(),
+        )
+    }
+
+    /// The values and settings of a run, checked.
+    pub fn prepare(
+        &self,
+        opts: &RunOptions,
+    ) -> Result<(Values, SimValues, Method, Settings), EngineError> {
+        let values = self.model.values(&opts.overrides)?;
+        let sim = self.model.sim_values(&values.params)?;
+        let (name, span) = match &opts.method {
+            Some(m) => (m.clone(), None),
+            None => match &self.model.sim.method {
+                Some((m, s)) => (m.clone(), Some(*s)),
+                None => ("dopri5".to_string(), None),
+            },
+        };
+        let method = Method::from_name(&name).ok_or(EngineError::UnknownMethod { name, span })?;
+        if let Some(e) = &opts.error {
+            if !["mixed", "rel", "abs"].contains(&e.as_str()) {
+                return Err(ValuesError::BadSetting {
+                    message: format!("unknown error measure `{e}`: use mixed, rel or abs"),
+                    span: None,
+                }
+                .into());
+            }
+        }
+        if let Some(x) = opts.nmax {
+            if x < 1.0 || x.fract() != 0.0 {
+                return Err(ValuesError::BadSetting {
+                    message: format!("`nmax` must be a positive whole number, but it is {x}"),
+                    span: None,
+                }
+                .into());
+            }
+        }
+        let rtol = opts.rtol.unwrap_or(sim.rtol);
+        let atol = opts.atol.unwrap_or(sim.atol);
+        for (v, n) in [(rtol, "rtol"), (atol, "atol")] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(ValuesError::BadSetting {
+                    message: format!("`{n}` must be positive, but it is {v}"),
+                    span: None,
+                }
+                .into());
+            }
+        }
+        let settings = Settings {
+            t0: sim.start,
+            t1: sim.stop,
+            print_interval: sim.print,
+            method,
+            rtol,
+            atol,
+            norm: match opts.error.as_deref().unwrap_or(
+                if opts.rtol.is_some() || opts.atol.is_some() {
+                    "mixed"
+                } else {
+                    sim.error.as_str()
+                },
+            ) {
+                "rel" => ErrorNorm::Rel,
+                "abs" => ErrorNorm::Abs,
+                _ => ErrorNorm::Mixed,
+            },
+            fixed_step: sim.step,
+            nmax: opts.nmax.or(sim.nmax).map(|x| x as u32),
+            ..Settings::default()
+        };
+        Ok((values, sim, method, settings))
+    }
+
+    /// Simulate with the model's settings and `opts`.
+    pub fn run(&self, opts: &RunOptions) -> Result<Run, EngineError> {
+        let (values, _sim, method, settings) = self.prepare(opts)?;
+        Ok(self.run_with(&values, &settings, method))
+    }
+
+    /// Simulate with explicit values and solver settings.
+    pub fn run_with(&self, values: &Values, settings: &Settings, method: Method) -> Run {
+        let n = self.model.coords.len();
+        let mut sys = self.system(&values.params);
+        let mut y0 = values.x0.clone();
+        y0.extend_from_slice(&values.v0);
+        let mut out_eval = Interpreter::new(&self.outputs).expect("a lowered program is valid");
+        let mut out_in = vec![0.0; 1 + 3 * n + values.params.len()];
+        out_in[1 + 3 * n..].copy_from_slice(&values.params);
+        let mut out_vals = vec![0.0; self.model.outputs.len()];
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        let mut accel_sys = if self.outputs_need_accel {
+            Some(self.system(&values.params))
+        } else {
+            None
+        };
+        let mut dy = vec![0.0; 2 * n];
+        let mut observer = |t: f64, y: &[f64]| -> Flow {
+            out_in[0] = t;
+            out_in[1..1 + 2 * n].copy_from_slice(y);
+            if let Some(s) = accel_sys.as_mut() {
+                let ok = s.update_modes(t, y).and_then(|_| s.rhs(t, y, &mut dy));
+                match ok {
+                    Ok(()) => out_in[1 + 2 * n..1 + 3 * n].copy_from_slice(&dy[n..]),
+                    Err(_) => out_in[1 + 2 * n..1 + 3 * n].fill(f64::NAN),
+                }
+            }
+            out_eval.eval(&out_in, &mut out_vals);
+            let mut row = Vec::with_capacity(1 + out_vals.len());
+            row.push(t);
+            row.extend_from_slice(&out_vals);
+            rows.push(row);
+            Flow::Continue
+        };
+        let result = integrate(&mut sys, &y0, settings, &mut observer);
+        let mut columns = vec!["t".to_string()];
+        columns.extend(self.model.outputs.iter().map(|o| o.name.clone()));
+        let notices = method.notice().into_iter().collect();
+        let (stats, failure) = match result {
+            Ok(stats) => (stats, None),
+            Err(e) => (Stats::default(), Some(self.describe_failure(&e, &mut sys))),
+        };
+        Run {
+            columns,
+            rows,
+            stats,
+            method,
+            notices,
+            failure,
+        }
+    }
+
+    fn describe_failure(&self, e: &IntegrationError, sys: &mut MechSystem) -> RunFailure {
+        let names = self.model.state_names();
+        let state = |y: &[f64]| {
+            names
+                .iter()
+                .zip(y)
+                .map(|(n, v)| format!("{n} = {v:.6e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let (t, message) = match e {
+            IntegrationError::System { t, y, source } => (*t, format!("{source} at t = {t} ({})", state(y))),
+            IntegrationError::NonFinite { t, y, index } => {
+                let n = self.model.coords.len();
+                let what = if *index < n {
+                    format!("{}'", self.model.coords[*index].name)
+                } else if *index < 2 * n {
+                    format!("{}''", self.model.coords[index - n].name)
+                } else {
+                    format!("state {index}")
+                };
+                (*t, format!("{what} is not a finite number at t = {t} ({})", state(y)))
+            }
+            IntegrationError::StepTooSmall { t, y, h } => {
+                (*t, format!("the step size fell to {h:.3e} at t = {t}: the solution may be singular there ({})", state(y)))
+            }
+            IntegrationError::TooManySteps { t, y, steps } => {
+                (*t, format!("gave up after {steps} steps at t = {t} ({})", state(y)))
+            }
+            IntegrationError::Chattering { t, y, guard } => (
+                *t,
+                format!(
+                    "`{}` switches back and forth at t = {t} without the solution moving on (sticking is not handled yet) ({})",
+                    sys.guard_name(*guard),
+                    state(y)
+                ),
+            ),
+            IntegrationError::InvalidSettings(msg) => (f64::NAN, msg.clone()),
+        };
+        RunFailure { t, message }
+    }
+}

@@ -1,0 +1,68 @@
+//! Reference problems shared by tests and benchmarks.
+//!
+//! The fixed examples live as files in `models/`; the families whose size is a parameter are
+//! generated here (until the language has indexed families).
+
+use std::fmt::Write;
+
+/// An `n`-link planar pendulum of point masses `m` on massless rods `l`, all starting at
+/// `q0` rad from the downward vertical, at rest. The same system as `models/nlink5.erg` for
+/// `n = 5, q0 = 0.2`.
+pub fn nlink_pendulum(n: usize, q0: f64, stop: f64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "title \"{n}-link pendulum\"");
+    let _ = writeln!(s, "param m = 1, l = 1, g = 9.81");
+    for k in 1..=n {
+        let _ = writeln!(s, "coord q{k} = {q0:?}");
+    }
+    for k in 1..=n {
+        let prev = if k == 1 {
+            String::new()
+        } else {
+            format!("x{} + ", k - 1)
+        };
+        let _ = writeln!(s, "let x{k} = {prev}l*sin(q{k})");
+        let prev = if k == 1 {
+            String::new()
+        } else {
+            format!("y{} ", k - 1)
+        };
+        let _ = writeln!(s, "let y{k} = {prev}- l*cos(q{k})");
+    }
+    let kin: Vec<String> = (1..=n).map(|k| format!("x{k}'^2 + y{k}'^2")).collect();
+    let _ = writeln!(s, "T = 1/2*m*({})", kin.join(" + "));
+    let pot: Vec<String> = (1..=n).map(|k| format!("y{k}")).collect();
+    let _ = writeln!(s, "V = m*g*({})", pot.join(" + "));
+    let _ = writeln!(
+        s,
+        "sim stop = {stop:?}, print = 0.1, rtol = 1e-8, atol = 1e-10"
+    );
+    let outs: Vec<String> = (1..=n).map(|k| format!("q{k}")).collect();
+    let _ = writeln!(s, "output {}", outs.join(", "));
+    s
+}
+
+/// The hand-written right-hand side of [`nlink_pendulum`] (with m = l = 1, g = 9.81), for
+/// comparing compiled code against: fills the mass matrix (upper triangle, row-major packed)
+/// and the forcing vector from `y = [q, q']`.
+///
+/// `M_ij = (n - max(i, j)) cos(q_i - q_j)` and
+/// `f_i = -sum_j (n - max(i, j)) sin(q_i - q_j) q_j'^2 - g (n - i) sin q_i` (0-based).
+pub fn nlink_hand_written(n: usize, y: &[f64], m_upper: &mut [f64], f: &mut [f64]) {
+    let g = 9.81;
+    let (q, w) = y.split_at(n);
+    let mut k = 0;
+    for i in 0..n {
+        let mut fi = -g * (n - i) as f64 * q[i].sin();
+        for j in 0..n {
+            let c = (n - i.max(j)) as f64;
+            let (s, co) = (q[i] - q[j]).sin_cos();
+            fi -= c * s * w[j] * w[j];
+            if j >= i {
+                m_upper[k] = c * co;
+                k += 1;
+            }
+        }
+        f[i] = fi;
+    }
+}

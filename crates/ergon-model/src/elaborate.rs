@@ -1,0 +1,1116 @@
+//! From syntax to a checked [`Model`]: name resolution, typing of conditions, and the
+//! language's rules, each broken rule a diagnostic with a span.
+
+use std::collections::HashMap;
+
+use ergon_sym::{CmpOp, ExprId, Func, Pool, TimeDerivative};
+use ergon_syntax::{
+    suggest, BinOp, Diagnostic, EnergyKind, Expr, ExprKind, Module, Span, StmtKind, UnaryOp,
+};
+
+use crate::{Coord, Energies, Model, Output, Param, Setting, SimSpec};
+
+/// Names that the language gives a meaning of its own.
+const RESERVED: &[(&str, &str)] = &[
+    ("t", "time"),
+    ("pi", "the constant π"),
+    ("T", "the kinetic energy"),
+    ("V", "the potential energy"),
+    ("D", "the dissipation function"),
+    ("L", "the Lagrangian"),
+    ("P", "the power statement"),
+];
+
+const SETTINGS: &[&str] = &[
+    "start", "stop", "print", "method", "rtol", "atol", "step", "nmax", "error",
+];
+
+#[derive(Clone, Copy, Debug)]
+enum Binding {
+    Param(usize),
+    Coord(usize),
+    Let(usize),
+    /// A definition whose value had an error: uses of it are not reported again.
+    Failed,
+    Time,
+    Pi,
+}
+
+/// What an expression may refer to.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Ctx {
+    /// Parameter values, initial values, settings: numbers and parameters only.
+    Constant,
+    /// Energies, forces, definitions.
+    Dynamic,
+    /// Outputs may also use the energies.
+    Output,
+}
+
+struct Elaborator<'a> {
+    source: &'a str,
+    pool: Pool,
+    diags: Vec<Diagnostic>,
+    scope: HashMap<String, (Binding, Span)>,
+    params: Vec<Param>,
+    coords: Vec<Coord>,
+    lets: Vec<(String, ExprId)>,
+    /// Lets declared in the file, resolved or not yet: name -> index into `let_order`.
+    declared_lets: HashMap<String, Span>,
+    /// Coordinates declared in the file (so a parameter value that uses one is told so).
+    declared_coords: HashMap<String, Span>,
+    /// Definitions whose value is a condition.
+    bool_lets: std::collections::HashSet<String>,
+    energies: Energies,
+    time: ExprId,
+    dt: Option<TimeDerivative>,
+}
+
+/// Elaborate a parsed module. Returns the model and its warnings, or every error found (with
+/// warnings among them).
+pub fn elaborate(
+    module: &Module,
+    source: &str,
+) -> Result<(Model, Vec<Diagnostic>), Vec<Diagnostic>> {
+    let mut pool = Pool::new();
+    let time = pool.symbol("t");
+    let mut el = Elaborator {
+        source,
+        pool,
+        diags: Vec::new(),
+        scope: HashMap::new(),
+        params: Vec::new(),
+        coords: Vec::new(),
+        lets: Vec::new(),
+        declared_lets: HashMap::new(),
+        declared_coords: HashMap::new(),
+        bool_lets: Default::default(),
+        energies: Energies::default(),
+        time,
+        dt: None,
+    };
+    el.scope
+        .insert("t".into(), (Binding::Time, Span::default()));
+    el.scope.insert("pi".into(), (Binding::Pi, Span::default()));
+    let model = el.run(module);
+    let has_error = el
+        .diags
+        .iter()
+        .any(|d| d.severity == ergon_syntax::Severity::Error);
+    match model {
+        Some(m) if !has_error => Ok((m, el.diags)),
+        _ => Err(el.diags),
+    }
+}
+
+impl Elaborator<'_> {
+    fn error(
+        &mut self,
+        span: Span,
+        message: impl Into<String>,
+        label: impl Into<String>,
+    ) -> &mut Diagnostic {
+        self.diags
+            .push(Diagnostic::error(message.into(), span, label.into()));
+        self.diags.last_mut().expect("just pushed")
+    }
+
+    fn run(&mut self, module: &Module) -> Option<Model> {
+        let mut title = None;
+        // Pass 1: declarations, in order, so that later statements can use them.
+        for stmt in &module.stmts {
+            match &stmt.kind {
+                StmtKind::Title(text) => {
+                    if title.is_some() {
+                        self.error(
+                            stmt.head_span,
+                            "a second `title`",
+                            "the title is already given",
+                        );
+                    }
+                    title = Some(text.clone());
+                }
+                StmtKind::Param(items) => {
+                    for item in items {
+                        let Some(()) = self.declare(&item.name.name, item.name.span, "parameter")
+                        else {
+                            continue;
+                        };
+                        let value = self.expr(&item.value, Ctx::Constant);
+                        let symbol = self.pool.symbol(&item.name.name);
+                        let idx = self.params.len();
+                        self.params.push(Param {
+                            name: item.name.name.clone(),
+                            symbol,
+                            value: value.unwrap_or_else(|| self.pool.zero()),
+                            unit: item.unit.as_ref().map(|(u, _)| u.trim().to_string()),
+                            span: item.name.span,
+                        });
+                        self.scope.insert(
+                            item.name.name.clone(),
+                            (Binding::Param(idx), item.name.span),
+                        );
+                    }
+                }
+                StmtKind::Let { name, .. } => {
+                    self.declared_lets
+                        .entry(name.name.clone())
+                        .or_insert(name.span);
+                }
+                StmtKind::Coord(items) => {
+                    for item in items.iter().filter(|i| i.primes == 0) {
+                        self.declared_coords
+                            .entry(item.name.name.clone())
+                            .or_insert(item.name.span);
+                    }
+                }
+                _ => {}
+            }
+        }
+        for stmt in &module.stmts {
+            if let StmtKind::Coord(items) = &stmt.kind {
+                self.coords_stmt(items);
+            }
+        }
+        let coord_pairs: Vec<(ExprId, ExprId)> = self
+            .coords
+            .iter()
+            .flat_map(|c| [(c.q, c.qd), (c.qd, c.qdd)])
+            .collect();
+        self.dt = Some(TimeDerivative::new(self.time, coord_pairs));
+        // Pass 2: definitions in order (each may use only earlier ones).
+        for stmt in &module.stmts {
+            if let StmtKind::Let { name, value } = &stmt.kind {
+                if self.declare(&name.name, name.span, "definition").is_none() {
+                    continue;
+                }
+                let Some(e) = self.expr(value, Ctx::Dynamic) else {
+                    self.scope
+                        .insert(name.name.clone(), (Binding::Failed, name.span));
+                    continue;
+                };
+                {
+                    if self.is_bool(value) {
+                        self.bool_lets.insert(name.name.clone());
+                    }
+                    let idx = self.lets.len();
+                    self.lets.push((name.name.clone(), e));
+                    self.scope
+                        .insert(name.name.clone(), (Binding::Let(idx), name.span));
+                }
+            }
+        }
+        // Pass 3: energies, forces, settings, outputs.
+        let mut forces: Vec<Option<(ExprId, Span)>> = vec![None; self.coords.len()];
+        let mut energy_spans: HashMap<&'static str, Span> = HashMap::new();
+        let mut sim = SimSpec::default();
+        let mut sim_span: Option<Span> = None;
+        let mut output_stmts = Vec::new();
+        for stmt in &module.stmts {
+            match &stmt.kind {
+                StmtKind::Energy { kind, value } => {
+                    let key = energy_name(*kind);
+                    if let Some(&first) = energy_spans.get(key) {
+                        self.error(
+                            stmt.head_span,
+                            format!("`{key}` is given twice"),
+                            "second statement",
+                        )
+                        .secondary
+                        .push(label(first, "first given here"));
+                        continue;
+                    }
+                    energy_spans.insert(key, stmt.head_span);
+                    let Some(e) = self.expr(value, Ctx::Dynamic) else {
+                        continue;
+                    };
+                    if self.is_bool(value) {
+                        self.error(
+                            value.span,
+                            format!("`{key}` must be a number, not a comparison"),
+                            "this is a condition",
+                        );
+                        continue;
+                    }
+                    let slot = match kind {
+                        EnergyKind::T => &mut self.energies.kinetic,
+                        EnergyKind::V => &mut self.energies.potential,
+                        EnergyKind::D => &mut self.energies.dissipation,
+                        EnergyKind::L => &mut self.energies.lagrangian,
+                        EnergyKind::P => &mut self.energies.power,
+                    };
+                    *slot = Some(e);
+                }
+                StmtKind::Force { coord, value } => {
+                    let Some(i) = self.coords.iter().position(|c| c.name == coord.name) else {
+                        let names: Vec<String> =
+                            self.coords.iter().map(|c| c.name.clone()).collect();
+                        let hint = suggest(&coord.name, names.iter().map(|s| s.as_str()))
+                            .map(|s| format!("did you mean `{s}`?"));
+                        let what = match self.scope.get(&coord.name) {
+                            Some((Binding::Param(_), _)) => "is a parameter, not a coordinate",
+                            Some((Binding::Let(_), _)) => "is a definition, not a coordinate",
+                            _ => "is not a coordinate",
+                        };
+                        let d = self.error(
+                            coord.span,
+                            format!("force on `{}`, which {what}", coord.name),
+                            "not a coordinate",
+                        );
+                        d.help = Some(hint.unwrap_or_else(|| {
+                            format!(
+                                "forces act on coordinates: {}",
+                                if names.is_empty() {
+                                    "none are declared".to_string()
+                                } else {
+                                    names.join(", ")
+                                }
+                            )
+                        }));
+                        continue;
+                    };
+                    if let Some((_, first)) = forces[i] {
+                        self.error(
+                            stmt.head_span,
+                            format!("a second force on `{}`", coord.name),
+                            "second force",
+                        )
+                        .secondary
+                        .push(label(first, "first force here"));
+                        continue;
+                    }
+                    if let Some(e) = self.expr(value, Ctx::Dynamic) {
+                        if self.is_bool(value) {
+                            self.error(
+                                value.span,
+                                "a force must be a number, not a comparison",
+                                "this is a condition",
+                            );
+                            continue;
+                        }
+                        forces[i] = Some((e, stmt.head_span));
+                    }
+                }
+                StmtKind::Sim(settings) => {
+                    if let Some(first) = sim_span {
+                        self.error(stmt.head_span, "a second `sim` statement", "second")
+                            .secondary
+                            .push(label(
+                                first,
+                                "first here; put all settings in one statement",
+                            ));
+                        continue;
+                    }
+                    sim_span = Some(stmt.head_span);
+                    self.sim_stmt(settings, &mut sim);
+                }
+                StmtKind::Output(items) => output_stmts.push(items),
+                _ => {}
+            }
+        }
+        let e = &self.energies;
+        if e.lagrangian.is_some() && (e.kinetic.is_some() || e.potential.is_some()) {
+            let span = energy_spans["L"];
+            self.error(span, "both `L` and `T`/`V` are given", "the Lagrangian")
+                .help =
+                Some("give either the Lagrangian `L` or the energies `T` and `V`, not both".into());
+        }
+        let e = &self.energies;
+        let given = energy_spans.contains_key("T") || energy_spans.contains_key("L");
+        if e.lagrangian.is_none() && e.kinetic.is_none() && !self.coords.is_empty() && !given {
+            let span = module.stmts.last().map(|s| s.span).unwrap_or_default();
+            self.error(
+                span,
+                "no kinetic energy `T` or Lagrangian `L` is given",
+                "the model ends here",
+            )
+            .help = Some("add a statement such as `T = 1/2*m*x'^2`".into());
+        }
+        if self.coords.is_empty() {
+            let span = module
+                .stmts
+                .first()
+                .map(|s| s.head_span)
+                .unwrap_or_default();
+            self.error(span, "the model has no coordinates", "").help =
+                Some("declare one with `coord x = 0, x' = 0`".into());
+        }
+        let mut outputs: Vec<Output> = Vec::new();
+        for items in output_stmts {
+            for item in items {
+                if item.name == "t" {
+                    self.error(
+                        item.name_span,
+                        "`t` in the output list",
+                        "time is always the first column",
+                    );
+                    continue;
+                }
+                if let Some(first) = outputs.iter().find(|o| o.name == item.name) {
+                    let first = first.span;
+                    self.error(
+                        item.name_span,
+                        format!("output `{}` is listed twice", item.name),
+                        "second time",
+                    )
+                    .secondary
+                    .push(label(first, "first here"));
+                    continue;
+                }
+                if let Some(e) = self.expr(&item.expr, Ctx::Output) {
+                    if self.is_bool(&item.expr) {
+                        self.error(
+                            item.expr.span,
+                            "an output must be a number, not a comparison",
+                            "this is a condition",
+                        )
+                        .help = Some("use `if COND then 1 else 0` to output a condition".into());
+                        continue;
+                    }
+                    outputs.push(Output {
+                        name: item.name.clone(),
+                        expr: e,
+                        span: item.name_span,
+                    });
+                }
+            }
+        }
+        if outputs.is_empty() {
+            for c in &self.coords {
+                outputs.push(Output {
+                    name: c.name.clone(),
+                    expr: c.q,
+                    span: c.span,
+                });
+            }
+            for c in &self.coords {
+                outputs.push(Output {
+                    name: format!("{}'", c.name),
+                    expr: c.qd,
+                    span: c.span,
+                });
+            }
+        }
+        if !self
+            .diags
+            .iter()
+            .any(|d| d.severity == ergon_syntax::Severity::Error)
+        {
+            self.warn_unused_params(&forces, &outputs);
+        }
+        Some(Model {
+            pool: std::mem::take(&mut self.pool),
+            title: title.unwrap_or_default(),
+            time: self.time,
+            params: std::mem::take(&mut self.params),
+            coords: std::mem::take(&mut self.coords),
+            lets: std::mem::take(&mut self.lets),
+            energies: std::mem::take(&mut self.energies),
+            forces: forces.into_iter().map(|f| f.map(|(e, _)| e)).collect(),
+            sim,
+            outputs,
+            energy_spans: energy_spans.into_iter().collect(),
+        })
+    }
+
+    /// Check a new name against the reserved ones and earlier declarations.
+    fn declare(&mut self, name: &str, span: Span, what: &str) -> Option<()> {
+        if let Some((_, meaning)) = RESERVED.iter().find(|(r, _)| *r == name) {
+            self.error(
+                span,
+                format!("`{name}` is reserved for {meaning}"),
+                format!("choose another name for this {what}"),
+            );
+            return None;
+        }
+        if Func::from_name(name).is_some() {
+            self.error(
+                span,
+                format!("`{name}` is the name of a function"),
+                format!("choose another name for this {what}"),
+            );
+            return None;
+        }
+        if let Some(&(_, first)) = self.scope.get(name) {
+            self.error(
+                span,
+                format!("`{name}` is already defined"),
+                "second definition",
+            )
+            .secondary
+            .push(label(first, "first defined here"));
+            return None;
+        }
+        Some(())
+    }
+
+    fn coords_stmt(&mut self, items: &[ergon_syntax::CoordItem]) {
+        for item in items {
+            let name = &item.name.name;
+            if item.primes == 0 {
+                if self.declare(name, item.name.span, "coordinate").is_none() {
+                    continue;
+                }
+                let q = self.pool.symbol(name);
+                let qd = self.pool.symbol(&format!("{name}'"));
+                let qdd = self.pool.symbol(&format!("{name}''"));
+                let init = item
+                    .value
+                    .as_ref()
+                    .and_then(|v| self.expr(v, Ctx::Constant));
+                let idx = self.coords.len();
+                self.coords.push(Coord {
+                    name: name.clone(),
+                    q,
+                    qd,
+                    qdd,
+                    init_pos: init,
+                    init_vel: None,
+                    span: item.name.span,
+                });
+                self.scope
+                    .insert(name.clone(), (Binding::Coord(idx), item.name.span));
+            } else if item.primes == 1 {
+                let Some(idx) = self.coords.iter().position(|c| &c.name == name) else {
+                    self.error(
+                        item.name.span,
+                        format!("initial velocity of `{name}` before `{name}` is declared"),
+                        "not a coordinate yet",
+                    )
+                    .help = Some(format!(
+                        "write the position first: `coord {name} = 0, {name}' = ...`"
+                    ));
+                    continue;
+                };
+                if self.coords[idx].init_vel.is_some() {
+                    self.error(
+                        item.name.span,
+                        format!("a second initial velocity for `{name}`"),
+                        "given twice",
+                    );
+                    continue;
+                }
+                let v = item
+                    .value
+                    .as_ref()
+                    .and_then(|v| self.expr(v, Ctx::Constant));
+                self.coords[idx].init_vel = v;
+            } else {
+                self.error(
+                    item.name.span,
+                    "only a position and a velocity can be given initial values",
+                    "an acceleration is computed, not given",
+                );
+            }
+        }
+    }
+
+    fn sim_stmt(&mut self, settings: &[ergon_syntax::Setting], sim: &mut SimSpec) {
+        for s in settings {
+            let key = s.key.name.as_str();
+            if key == "method" {
+                match &s.value.kind {
+                    ExprKind::Name { ident, primes: 0 } => {
+                        sim.method = Some((ident.name.clone(), s.value.span))
+                    }
+                    _ => {
+                        self.error(
+                            s.value.span,
+                            "`method` must be a method name",
+                            "expected a name such as `dopri5`",
+                        );
+                    }
+                }
+                continue;
+            }
+            if key == "error" {
+                match &s.value.kind {
+                    ExprKind::Name { ident, primes: 0 }
+                        if ["mixed", "rel", "abs"].contains(&ident.name.as_str()) =>
+                    {
+                        sim.error = Some((ident.name.clone(), s.value.span))
+                    }
+                    _ => {
+                        self.error(s.value.span, "`error` must be `mixed`, `rel` or `abs`", "not an error measure")
+                            .help = Some("`mixed` is atol + rtol*|y|; `rel` and `abs` are the 1973 decks' REL and ABS".into());
+                    }
+                }
+                continue;
+            }
+            let slot = match key {
+                "start" => &mut sim.start,
+                "stop" => &mut sim.stop,
+                "print" => &mut sim.print,
+                "rtol" => &mut sim.rtol,
+                "atol" => &mut sim.atol,
+                "step" => &mut sim.step,
+                "nmax" => &mut sim.nmax,
+                _ => {
+                    let hint = suggest(key, SETTINGS.iter().copied());
+                    let d = self.error(
+                        s.key.span,
+                        format!("unknown setting `{key}`"),
+                        "not a simulation setting",
+                    );
+                    d.help = Some(match hint {
+                        Some(h) => format!("did you mean `{h}`?"),
+                        None => format!("the settings are: {}", SETTINGS.join(", ")),
+                    });
+                    continue;
+                }
+            };
+            if slot.is_some() {
+                let d = Diagnostic::error(
+                    format!("setting `{key}` is given twice"),
+                    s.key.span,
+                    "second time".to_string(),
+                );
+                self.diags.push(d);
+                continue;
+            }
+            // Evaluate later (with the parameter values of the run), but type-check now.
+            let span = s.value.span;
+            let value = self.expr(&s.value, Ctx::Constant);
+            let slot = match key {
+                "start" => &mut sim.start,
+                "stop" => &mut sim.stop,
+                "print" => &mut sim.print,
+                "rtol" => &mut sim.rtol,
+                "atol" => &mut sim.atol,
+                "step" => &mut sim.step,
+                _ => &mut sim.nmax,
+            };
+            if let Some(v) = value {
+                *slot = Some(Setting { value: v, span });
+            }
+        }
+    }
+
+    /// Whether an expression is a condition rather than a number. Decided on the syntax,
+    /// because the pool folds constant comparisons to the numbers 0 and 1.
+    fn is_bool(&self, e: &Expr) -> bool {
+        match &e.kind {
+            ExprKind::Binary { op, .. } => {
+                op.is_comparison() || matches!(op, BinOp::And | BinOp::Or)
+            }
+            ExprKind::Unary {
+                op: UnaryOp::Not, ..
+            } => true,
+            ExprKind::Name { ident, primes: 0 } => self.bool_lets.contains(&ident.name),
+            _ => false,
+        }
+    }
+
+    fn warn_unused_params(&mut self, forces: &[Option<(ExprId, Span)>], outputs: &[Output]) {
+        let mut roots: Vec<ExprId> = Vec::new();
+        let e = &self.energies;
+        roots.extend(
+            [e.kinetic, e.potential, e.dissipation, e.lagrangian, e.power]
+                .into_iter()
+                .flatten(),
+        );
+        roots.extend(forces.iter().flatten().map(|(e, _)| *e));
+        roots.extend(outputs.iter().map(|o| o.expr));
+        roots.extend(self.params.iter().map(|p| p.value));
+        roots.extend(
+            self.coords
+                .iter()
+                .flat_map(|c| [c.init_pos, c.init_vel])
+                .flatten(),
+        );
+        let mut used = std::collections::HashSet::new();
+        for r in roots {
+            used.extend(self.pool.free_symbols(r));
+        }
+        let unused: Vec<(String, Span)> = self
+            .params
+            .iter()
+            .filter(|p| !used.contains(&p.symbol))
+            .map(|p| (p.name.clone(), p.span))
+            .collect();
+        for (name, span) in unused {
+            self.diags.push(Diagnostic::warning(
+                format!("parameter `{name}` is never used"),
+                span,
+                "declared here".to_string(),
+            ));
+        }
+        let missing: Vec<(String, Span)> = self
+            .coords
+            .iter()
+            .filter(|c| c.init_pos.is_none())
+            .map(|c| (c.name.clone(), c.span))
+            .collect();
+        for (name, span) in missing {
+            self.diags.push(
+                Diagnostic::warning(
+                    format!("coordinate `{name}` has no initial value; it starts at 0"),
+                    span,
+                    "no initial value".to_string(),
+                )
+                .with_help(format!("give one with `coord {name} = VALUE`")),
+            );
+        }
+    }
+
+    /// Lower a syntax expression into the pool, reporting problems. `None` after an error.
+    fn expr(&mut self, e: &Expr, ctx: Ctx) -> Option<ExprId> {
+        match &e.kind {
+            ExprKind::Number { value, text } => Some(self.number(*value, text)),
+            ExprKind::Name { ident, primes } => self.name(&ident.name, *primes, e.span, ctx),
+            ExprKind::Unary { op, arg } => {
+                let a = self.expr(arg, ctx)?;
+                match op {
+                    UnaryOp::Neg => self.numeric(arg, "`-`").then(|| self.pool.neg(a)),
+                    UnaryOp::Plus => self.numeric(arg, "`+`").then_some(a),
+                    UnaryOp::Not => self.boolean(arg, "`not`").then(|| self.pool.not(a)),
+                }
+            }
+            ExprKind::Binary { op, lhs, rhs } => {
+                let a = self.expr(lhs, ctx);
+                let b = self.expr(rhs, ctx);
+                let (a, b) = (a?, b?);
+                self.binary(*op, a, lhs, b, rhs)
+            }
+            ExprKind::Call { func, args } => self.call(&func.name, func.span, args, e.span, ctx),
+            ExprKind::If {
+                cond,
+                then,
+                otherwise,
+            } => {
+                let c = self.expr(cond, ctx);
+                let a = self.expr(then, ctx);
+                let b = self.expr(otherwise, ctx);
+                let (c, a, b) = (c?, a?, b?);
+                let ok = self.boolean(cond, "`if`")
+                    & self.numeric(then, "`then`")
+                    & self.numeric(otherwise, "`else`");
+                ok.then(|| self.pool.ite(c, a, b))
+            }
+            ExprKind::Index { ident, .. } => {
+                self.error(
+                    e.span,
+                    format!("indexing `{}[...]` is not supported yet", ident.name),
+                    "indexed families come in a later version",
+                );
+                None
+            }
+            ExprKind::Vector(_) => {
+                self.error(
+                    e.span,
+                    "vectors are not supported yet",
+                    "vectors come in a later version",
+                );
+                None
+            }
+        }
+    }
+
+    fn number(&mut self, value: f64, text: &str) -> ExprId {
+        // Integers as written stay exact, so that 1/2 is a rational.
+        if !text.contains(['.', 'e', 'E']) {
+            if let Ok(n) = text.parse::<i64>() {
+                return self.pool.int(n);
+            }
+        }
+        self.pool.num(value)
+    }
+
+    /// Report a condition where a number is needed; true when `e` is a number.
+    fn numeric(&mut self, e: &Expr, what: &str) -> bool {
+        if self.is_bool(e) {
+            self.error(
+                e.span,
+                format!("a comparison used as a number in {what}"),
+                "this is a condition",
+            )
+            .help = Some("use `if COND then A else B` to choose between numbers".into());
+            return false;
+        }
+        true
+    }
+
+    /// Report a number where a condition is needed; true when `e` is a condition.
+    fn boolean(&mut self, e: &Expr, what: &str) -> bool {
+        if !self.is_bool(e) {
+            let d = if what == "`if`" {
+                self.error(
+                    e.span,
+                    "the condition of `if` must be a comparison",
+                    "this is a number",
+                )
+            } else {
+                self.error(
+                    e.span,
+                    format!("the operands of {what} must be comparisons"),
+                    "this is a number",
+                )
+            };
+            d.help = Some("write a comparison such as `x > 0`".into());
+            return false;
+        }
+        true
+    }
+
+    fn binary(
+        &mut self,
+        op: BinOp,
+        a: ExprId,
+        lhs: &Expr,
+        b: ExprId,
+        rhs: &Expr,
+    ) -> Option<ExprId> {
+        let sym = binop_text(op);
+        let sb = rhs.span;
+        match op {
+            BinOp::And | BinOp::Or => {
+                let ok = self.boolean(lhs, sym) & self.boolean(rhs, sym);
+                ok.then(|| {
+                    if op == BinOp::And {
+                        self.pool.and(a, b)
+                    } else {
+                        self.pool.or(a, b)
+                    }
+                })
+            }
+            _ => {
+                if !(self.numeric(lhs, sym) & self.numeric(rhs, sym)) {
+                    return None;
+                }
+                let p = &mut self.pool;
+                Some(match op {
+                    BinOp::Add => p.add(a, b),
+                    BinOp::Sub => p.sub(a, b),
+                    BinOp::Mul => p.mul(a, b),
+                    BinOp::Div => {
+                        if p.as_number(b).is_some_and(|n| n.is_zero()) {
+                            self.error(sb, "division by zero", "this is zero");
+                            return None;
+                        }
+                        p.div(a, b)
+                    }
+                    BinOp::Pow => p.pow(a, b),
+                    BinOp::Lt => p.cmp(CmpOp::Lt, a, b),
+                    BinOp::Le => p.cmp(CmpOp::Le, a, b),
+                    BinOp::Gt => p.cmp(CmpOp::Gt, a, b),
+                    BinOp::Ge => p.cmp(CmpOp::Ge, a, b),
+                    BinOp::Eq => p.cmp(CmpOp::Eq, a, b),
+                    BinOp::Ne => p.cmp(CmpOp::Ne, a, b),
+                    BinOp::And | BinOp::Or => unreachable!("handled above"),
+                })
+            }
+        }
+    }
+
+    fn call(
+        &mut self,
+        name: &str,
+        name_span: Span,
+        args: &[Expr],
+        span: Span,
+        ctx: Ctx,
+    ) -> Option<ExprId> {
+        let Some(f) = Func::from_name(name) else {
+            let candidates = FUNCTIONS.iter().copied();
+            let d = self.error(
+                name_span,
+                format!("unknown function `{name}`"),
+                "not a function",
+            );
+            d.help = Some(match suggest(name, candidates) {
+                Some(s) => format!("did you mean `{s}`?"),
+                None => format!("the functions are: {}", FUNCTIONS.join(", ")),
+            });
+            return None;
+        };
+        let ok = match f.arity() {
+            Some(n) => args.len() == n,
+            None => !args.is_empty(),
+        };
+        if !ok {
+            let want = match f.arity() {
+                Some(1) => "1 argument".to_string(),
+                Some(n) => format!("{n} arguments"),
+                None => "at least 1 argument".to_string(),
+            };
+            self.error(
+                span,
+                format!(
+                    "`{name}` takes {want}, but {} {} given",
+                    args.len(),
+                    if args.len() == 1 { "was" } else { "were" }
+                ),
+                format!("expected {want}"),
+            );
+            return None;
+        }
+        let mut lowered = Vec::with_capacity(args.len());
+        let mut failed = false;
+        for a in args {
+            match self.expr(a, ctx) {
+                Some(e) if self.numeric(a, &format!("`{name}`")) => lowered.push(e),
+                _ => failed = true,
+            }
+        }
+        if failed {
+            return None;
+        }
+        match self.pool.func(f, &lowered) {
+            Ok(e) => Some(e),
+            Err(err) => {
+                self.error(span, err.to_string(), "here");
+                None
+            }
+        }
+    }
+
+    fn name(&mut self, name: &str, primes: u8, span: Span, ctx: Ctx) -> Option<ExprId> {
+        if let Some(e) = self.energy_ref(name, span, ctx) {
+            let e = e?;
+            return self.time_derivative(e, primes, name, span);
+        }
+        let Some(&(binding, _)) = self.scope.get(name) else {
+            if ctx == Ctx::Constant && self.declared_coords.contains_key(name) {
+                self.error(
+                    span,
+                    format!("`{name}` is a coordinate, but a constant is needed here"),
+                    "not a constant",
+                )
+                .help = Some("parameter values may use only numbers and earlier parameters".into());
+                return None;
+            }
+            if let Some(def) = self.declared_lets.get(name).copied() {
+                let (line, _) = ergon_syntax::line_col(self.source, def.start);
+                self.error(
+                    span,
+                    format!("`{name}` is used before its definition"),
+                    "not defined yet",
+                )
+                .secondary
+                .push(label(def, format!("defined later, on line {line}")));
+                return None;
+            }
+            let candidates: Vec<String> = self.scope.keys().cloned().collect();
+            let hint = suggest(name, candidates.iter().map(|s| s.as_str())).map(|s| s.to_string());
+            let d = self.error(span, format!("unknown name `{name}`"), "not defined");
+            d.help = Some(match hint {
+                Some(s) => format!("did you mean `{s}`?"),
+                None if ctx == Ctx::Constant => format!("declare it with `param {name} = VALUE`"),
+                None => format!("declare it with `param {name} = VALUE`, `coord {name} = VALUE` or `let {name} = EXPR`"),
+            });
+            return None;
+        };
+        if ctx == Ctx::Constant {
+            let what = match binding {
+                Binding::Coord(_) => Some("a coordinate"),
+                Binding::Let(_) => Some("a definition"),
+                Binding::Time => Some("time"),
+                _ => None,
+            };
+            if let Some(what) = what {
+                self.error(span, format!("`{name}` is {what}, but a constant is needed here"), "not a constant")
+                    .help = Some("initial values, parameter values and settings may use only numbers and parameters".into());
+                return None;
+            }
+        }
+        let base = match binding {
+            Binding::Param(i) => {
+                if primes > 0 {
+                    self.error(
+                        span,
+                        format!("`{name}` is a parameter: it has no time derivative"),
+                        "a constant",
+                    );
+                    return None;
+                }
+                return Some(self.params[i].symbol);
+            }
+            Binding::Pi => {
+                if primes > 0 {
+                    self.error(
+                        span,
+                        "`pi` is a constant: it has no time derivative",
+                        "a constant",
+                    );
+                    return None;
+                }
+                return Some(self.pool.num(std::f64::consts::PI));
+            }
+            Binding::Time => {
+                if primes > 0 {
+                    self.error(span, "the time derivative of `t` is 1; write 1", "here");
+                    return None;
+                }
+                return Some(self.time);
+            }
+            Binding::Coord(i) => {
+                let c = &self.coords[i];
+                return match primes {
+                    0 => Some(c.q),
+                    1 => Some(c.qd),
+                    2 => Some(c.qdd),
+                    _ => {
+                        self.error(span, format!("`{name}` with {primes} primes: only `{name}'` and `{name}''` exist"), "too many primes");
+                        None
+                    }
+                };
+            }
+            Binding::Let(i) => self.lets[i].1,
+            Binding::Failed => return None,
+        };
+        self.time_derivative(base, primes, name, span)
+    }
+
+    /// `T`, `V`, `D`, `L`, `P` in an expression: `None` if `name` is not an energy name;
+    /// `Some(None)` after an error.
+    fn energy_ref(&mut self, name: &str, span: Span, ctx: Ctx) -> Option<Option<ExprId>> {
+        if !matches!(name, "T" | "V" | "D" | "L" | "P") {
+            return None;
+        }
+        if ctx != Ctx::Output {
+            self.error(
+                span,
+                format!("`{name}` may be used only in the output list"),
+                "an energy",
+            )
+            .help = Some(
+                "energies are defined by their own statements; use a `let` to share terms".into(),
+            );
+            return Some(None);
+        }
+        let e = &self.energies;
+        let found = match name {
+            "T" => e.kinetic,
+            "V" => e.potential,
+            "D" => e.dissipation,
+            "P" => e.power,
+            _ => e.lagrangian.or_else(|| {
+                e.kinetic.map(|t| match e.potential {
+                    Some(v) => self.pool.sub(t, v),
+                    None => t,
+                })
+            }),
+        };
+        if found.is_none() {
+            self.error(
+                span,
+                format!("`{name}` is used but no `{name} = ...` statement gives it"),
+                "not given",
+            );
+        }
+        Some(found)
+    }
+
+    fn time_derivative(
+        &mut self,
+        mut e: ExprId,
+        primes: u8,
+        name: &str,
+        span: Span,
+    ) -> Option<ExprId> {
+        if primes > 2 {
+            self.error(
+                span,
+                format!("`{name}` with {primes} primes: at most two are allowed"),
+                "too many primes",
+            );
+            return None;
+        }
+        let dt = self
+            .dt
+            .as_mut()
+            .expect("time derivative is set before definitions");
+        for _ in 0..primes {
+            e = dt.apply(&mut self.pool, e);
+        }
+        Some(e)
+    }
+}
+
+fn label(span: Span, message: impl Into<String>) -> ergon_syntax::Label {
+    ergon_syntax::Label {
+        span,
+        message: message.into(),
+    }
+}
+
+fn energy_name(k: EnergyKind) -> &'static str {
+    match k {
+        EnergyKind::T => "T",
+        EnergyKind::V => "V",
+        EnergyKind::D => "D",
+        EnergyKind::L => "L",
+        EnergyKind::P => "P",
+    }
+}
+
+fn binop_text(op: BinOp) -> &'static str {
+    match op {
+        BinOp::Add => "`+`",
+        BinOp::Sub => "`-`",
+        BinOp::Mul => "`*`",
+        BinOp::Div => "`/`",
+        BinOp::Pow => "`^`",
+        BinOp::Lt => "`<`",
+        BinOp::Le => "`<=`",
+        BinOp::Gt => "`>`",
+        BinOp::Ge => "`>=`",
+        BinOp::Eq => "`==`",
+        BinOp::Ne => "`!=`",
+        BinOp::And => "`and`",
+        BinOp::Or => "`or`",
+    }
+}
+
+const FUNCTIONS: &[&str] = &[
+    "sin", "cos", "tan", "exp", "log", "sqrt", "atan", "atan2", "tanh", "abs", "sign", "aint",
+    "min", "max",
+];
+
+impl Model {
+    /// Elaborate one expression in the model's scope (parameters, coordinates and their
+    /// derivatives, definitions, energies, `t`), into the model's pool. Used for expressions
+    /// given after the model, such as output expressions on the command line; printing an
+    /// expression and parsing it back with this gives the same `ExprId`.
+    pub fn parse_expr(&mut self, text: &str) -> Result<ExprId, Vec<Diagnostic>> {
+        let expr = ergon_syntax::parse_expr(text)?;
+        let mut scope = HashMap::new();
+        scope.insert("t".to_string(), (Binding::Time, Span::default()));
+        scope.insert("pi".to_string(), (Binding::Pi, Span::default()));
+        for (i, p) in self.params.iter().enumerate() {
+            scope.insert(p.name.clone(), (Binding::Param(i), p.span));
+        }
+        for (i, c) in self.coords.iter().enumerate() {
+            scope.insert(c.name.clone(), (Binding::Coord(i), c.span));
+        }
+        for (i, (name, _)) in self.lets.iter().enumerate() {
+            scope.insert(name.clone(), (Binding::Let(i), Span::default()));
+        }
+        let pairs: Vec<(ExprId, ExprId)> = self
+            .coords
+            .iter()
+            .flat_map(|c| [(c.q, c.qd), (c.qd, c.qdd)])
+            .collect();
+        let mut el = Elaborator {
+            source: text,
+            pool: std::mem::take(&mut self.pool),
+            diags: Vec::new(),
+            scope,
+            params: self.params.clone(),
+            coords: self.coords.clone(),
+            lets: self.lets.clone(),
+            declared_lets: HashMap::new(),
+            declared_coords: HashMap::new(),
+            bool_lets: Default::default(),
+            energies: self.energies.clone(),
+            time: self.time,
+            dt: Some(TimeDerivative::new(self.time, pairs)),
+        };
+        let result = el.expr(&expr, Ctx::Output);
+        self.pool = std::mem::take(&mut el.pool);
+        match result {
+            Some(e) if el.diags.is_empty() => Ok(e),
+            _ => Err(el.diags),
+        }
+    }
+}

@@ -1,0 +1,231 @@
+//! Numbers for one run: parameter values (with `--set` overrides), initial values and settings.
+
+use ergon_sym::ExprId;
+use ergon_syntax::Span;
+
+use crate::{Model, Setting};
+
+/// The numeric values of one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Values {
+    /// Parameter values, in declaration order.
+    pub params: Vec<f64>,
+    /// Initial positions.
+    pub x0: Vec<f64>,
+    /// Initial velocities.
+    pub v0: Vec<f64>,
+}
+
+/// The simulation settings of one run, with defaults filled in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimValues {
+    /// Initial time.
+    pub start: f64,
+    /// Final time.
+    pub stop: f64,
+    /// Print interval.
+    pub print: f64,
+    /// Method name (`None`: the default).
+    pub method: Option<String>,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Fixed step, if given.
+    pub step: Option<f64>,
+    /// NMAX, if given.
+    pub nmax: Option<f64>,
+    /// Error measure: "mixed", "rel" or "abs".
+    pub error: String,
+}
+
+/// A problem with the numbers of a run.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ValuesError {
+    /// `--set NAME=...` names nothing settable.
+    #[error("`--set {name}`: the model has no parameter or coordinate `{name}`{}", hint.as_ref().map(|h| format!("; did you mean `{h}`?")).unwrap_or_default())]
+    UnknownOverride {
+        /// The name given.
+        name: String,
+        /// A close match.
+        hint: Option<String>,
+    },
+    /// A value could not be computed (for example `sqrt(-1)`), or is not finite.
+    #[error("the value of `{name}` is not a finite number ({value})")]
+    NotFinite {
+        /// What was being computed.
+        name: String,
+        /// The value found.
+        value: f64,
+        /// Where it is defined, if in the source.
+        span: Option<Span>,
+    },
+    /// A setting is out of range.
+    #[error("{message}")]
+    BadSetting {
+        /// What is wrong.
+        message: String,
+        /// The setting's value in the source, if written there.
+        span: Option<Span>,
+    },
+}
+
+impl Model {
+    /// Parameter and initial values, after applying `overrides` (name, value) in order.
+    /// An override of a parameter also changes every later parameter computed from it.
+    pub fn values(&self, overrides: &[(String, f64)]) -> Result<Values, ValuesError> {
+        for (name, _) in overrides {
+            let base = name.strip_suffix('\'').unwrap_or(name);
+            let known = self.params.iter().any(|p| &p.name == name)
+                || self.coords.iter().any(|c| c.name == base);
+            if !known {
+                let names = self
+                    .params
+                    .iter()
+                    .map(|p| p.name.clone())
+                    .chain(
+                        self.coords
+                            .iter()
+                            .flat_map(|c| [c.name.clone(), format!("{}'", c.name)]),
+                    )
+                    .collect::<Vec<_>>();
+                let hint = ergon_syntax::suggest(name, names.iter().map(|s| s.as_str()))
+                    .map(|s| s.to_string());
+                return Err(ValuesError::UnknownOverride {
+                    name: name.clone(),
+                    hint,
+                });
+            }
+        }
+        let lookup = |name: &str| {
+            overrides
+                .iter()
+                .rev()
+                .find(|(n, _)| n == name)
+                .map(|(_, v)| *v)
+        };
+        let mut params = Vec::with_capacity(self.params.len());
+        for p in &self.params {
+            let v = match lookup(&p.name) {
+                Some(v) => v,
+                None => self.constant(p.value, &params, &p.name, Some(p.span))?,
+            };
+            params.push(v);
+        }
+        let mut x0 = Vec::new();
+        let mut v0 = Vec::new();
+        for c in &self.coords {
+            let x = match (lookup(&c.name), c.init_pos) {
+                (Some(v), _) => v,
+                (None, Some(e)) => self.constant(e, &params, &c.name, Some(c.span))?,
+                (None, None) => 0.0,
+            };
+            let vel_name = format!("{}'", c.name);
+            let v = match (lookup(&vel_name), c.init_vel) {
+                (Some(v), _) => v,
+                (None, Some(e)) => self.constant(e, &params, &vel_name, Some(c.span))?,
+                (None, None) => 0.0,
+            };
+            x0.push(x);
+            v0.push(v);
+        }
+        Ok(Values { params, x0, v0 })
+    }
+
+    /// Evaluate a constant expression in the given parameter values (a prefix of the
+    /// parameter list is enough for parameter values, which use only earlier parameters).
+    pub fn constant(
+        &self,
+        e: ExprId,
+        params: &[f64],
+        name: &str,
+        span: Option<Span>,
+    ) -> Result<f64, ValuesError> {
+        let env = |s: ExprId| {
+            self.params
+                .iter()
+                .position(|p| p.symbol == s)
+                .and_then(|i| params.get(i).copied())
+        };
+        let value = self.pool.eval(e, &env).unwrap_or(f64::NAN);
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(ValuesError::NotFinite {
+                name: name.to_string(),
+                value,
+                span,
+            })
+        }
+    }
+
+    /// The simulation settings with defaults, checked: the stop time after the start, a
+    /// positive print interval, positive tolerances.
+    pub fn sim_values(&self, params: &[f64]) -> Result<SimValues, ValuesError> {
+        let get = |s: &Option<Setting>, name: &str| -> Result<Option<(f64, Span)>, ValuesError> {
+            match s {
+                None => Ok(None),
+                Some(s) => Ok(Some((
+                    self.constant(s.value, params, name, Some(s.span))?,
+                    s.span,
+                ))),
+            }
+        };
+        let start = get(&self.sim.start, "start")?;
+        let stop = get(&self.sim.stop, "stop")?;
+        let print = get(&self.sim.print, "print")?;
+        let rtol = get(&self.sim.rtol, "rtol")?;
+        let atol = get(&self.sim.atol, "atol")?;
+        let step = get(&self.sim.step, "step")?;
+        let nmax = get(&self.sim.nmax, "nmax")?;
+        let t0 = start.map_or(0.0, |v| v.0);
+        let t1 = stop.map_or(10.0, |v| v.0);
+        if t1 <= t0 {
+            let span = stop.or(start).map(|v| v.1);
+            return Err(ValuesError::BadSetting {
+                message: format!("the stop time {t1} is not after the start time {t0}"),
+                span,
+            });
+        }
+        let dt = print.map_or((t1 - t0) / 100.0, |v| v.0);
+        if dt <= 0.0 {
+            return Err(ValuesError::BadSetting {
+                message: format!("the print interval must be positive, but it is {dt}"),
+                span: print.map(|v| v.1),
+            });
+        }
+        for (v, name) in [(rtol, "rtol"), (atol, "atol"), (step, "step")] {
+            if let Some((x, span)) = v {
+                if x <= 0.0 {
+                    return Err(ValuesError::BadSetting {
+                        message: format!("`{name}` must be positive, but it is {x}"),
+                        span: Some(span),
+                    });
+                }
+            }
+        }
+        if let Some((x, span)) = nmax {
+            if x < 1.0 || x.fract() != 0.0 {
+                return Err(ValuesError::BadSetting {
+                    message: format!("`nmax` must be a positive whole number, but it is {x}"),
+                    span: Some(span),
+                });
+            }
+        }
+        Ok(SimValues {
+            start: t0,
+            stop: t1,
+            print: dt,
+            method: self.sim.method.as_ref().map(|m| m.0.clone()),
+            rtol: rtol.map_or(1e-6, |v| v.0),
+            atol: atol.map_or(1e-9, |v| v.0),
+            step: step.map(|v| v.0),
+            nmax: nmax.map(|v| v.0),
+            error: self
+                .sim
+                .error
+                .as_ref()
+                .map_or_else(|| "mixed".to_string(), |e| e.0.clone()),
+        })
+    }
+}

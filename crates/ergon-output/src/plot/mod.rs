@@ -1,0 +1,294 @@
+//! Plots of time histories as report figures, PNG or SVG.
+
+mod axis;
+mod draw;
+mod style;
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::{OutputError, Table};
+use axis::{plottable, Axis};
+use draw::{draw_panel, Layout, PanelPlan, SeriesData};
+use style::{ensure_font, Metrics};
+
+/// The largest figure side accepted, in pixels: a bitmap is allocated whole, and a typo such as
+/// `width = 80000` should be an error rather than gigabytes of memory.
+pub const MAX_FIGURE_SIDE: u32 = 16384;
+/// The smallest figure side accepted, in pixels: below it the labels do not fit.
+pub const MIN_FIGURE_SIDE: u32 = 120;
+
+/// Title, axis labels, size and scales of a figure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotOptions {
+    /// Title above the figure; empty for none.
+    pub title: String,
+    /// Label of the x axis (column 0, usually time).
+    pub x_label: String,
+    /// Label of the y axis of [`plot`]; [`plot_panels`] uses each panel's own.
+    pub y_label: String,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Logarithmic x axis.
+    pub log_x: bool,
+    /// Logarithmic y axis of [`plot`]; [`plot_panels`] uses each panel's own.
+    pub log_y: bool,
+}
+
+impl Default for PlotOptions {
+    /// An untitled 800×600 figure with linear axes and `t` on the x axis.
+    fn default() -> Self {
+        PlotOptions {
+            title: String::new(),
+            x_label: "t".into(),
+            y_label: String::new(),
+            width: 800,
+            height: 600,
+            log_x: false,
+            log_y: false,
+        }
+    }
+}
+
+/// One panel of [`plot_panels`]: the columns drawn in it and its y axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Panel {
+    /// Table column indices of the curves; column 0 is the x axis.
+    pub columns: Vec<usize>,
+    /// Label of this panel's y axis.
+    pub y_label: String,
+    /// Logarithmic y axis.
+    pub log_y: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Format {
+    Png,
+    Svg,
+}
+
+fn format_of(path: &Path) -> Result<Format, OutputError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("png") => Ok(Format::Png),
+        Some("svg") => Ok(Format::Svg),
+        _ => Err(OutputError::UnsupportedExtension(
+            path.display().to_string(),
+        )),
+    }
+}
+
+/// Plot columns 1.. against column 0 into PNG or SVG chosen by the extension; error for others.
+/// Looks like a figure in an engineering report: white background, black axes with ticks and
+/// numbers, light grid, title, axis labels, legend with the column names, distinct colours (and
+/// dash patterns if easy), margins that fit the tick labels.
+///
+/// `columns` are the indices of the curves. NaN, infinite, huge (over 1e300) and (on log axes)
+/// non-positive values are left out, breaking the curve there.
+pub fn plot(
+    path: &Path,
+    table: &Table,
+    columns: &[usize],
+    opts: &PlotOptions,
+) -> Result<(), OutputError> {
+    let panel = Panel {
+        columns: columns.to_vec(),
+        y_label: opts.y_label.clone(),
+        log_y: opts.log_y,
+    };
+    plot_panels(path, table, &[panel], opts)
+}
+
+/// Several panels stacked vertically in one figure, each with its own y axis and legend, sharing
+/// the x axis (used later for "three plots per frame" like the 1974 report's PLT3, and for Bode
+/// plots: magnitude over phase with log x).
+///
+/// Only the bottom panel numbers and labels the x axis; all panels have the same x range and
+/// the same y label width, so their plot areas line up. `opts.y_label` and `opts.log_y` are not
+/// used here.
+pub fn plot_panels(
+    path: &Path,
+    table: &Table,
+    panels: &[Panel],
+    opts: &PlotOptions,
+) -> Result<(), OutputError> {
+    let format = format_of(path)?;
+    if table.rows.is_empty() {
+        return Err(OutputError::EmptyTable(table.title.clone()));
+    }
+    if panels.is_empty() || panels.iter().any(|p| p.columns.is_empty()) {
+        return Err(OutputError::NoColumns);
+    }
+    let count = table.columns.len();
+    if let Some(&index) = panels
+        .iter()
+        .flat_map(|p| &p.columns)
+        .find(|&&c| c >= count)
+    {
+        return Err(OutputError::ColumnOutOfRange { index, count });
+    }
+    for side in [opts.width, opts.height] {
+        if !(MIN_FIGURE_SIDE..=MAX_FIGURE_SIDE).contains(&side) {
+            return Err(OutputError::Plot(format!(
+                "figure size {}x{} is outside {MIN_FIGURE_SIDE}..={MAX_FIGURE_SIDE} pixels",
+                opts.width, opts.height
+            )));
+        }
+    }
+    ensure_font()?;
+    let size = (opts.width, opts.height);
+    match format {
+        Format::Png => render(
+            BitMapBackend::new(path, size).into_drawing_area(),
+            table,
+            panels,
+            opts,
+        ),
+        Format::Svg => render(
+            SVGBackend::new(path, size).into_drawing_area(),
+            table,
+            panels,
+            opts,
+        ),
+    }
+}
+
+fn plot_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> OutputError {
+    OutputError::Plot(e.to_string())
+}
+
+/// The pieces of one curve between values that cannot be plotted.
+fn segments(table: &Table, column: usize, log_x: bool, log_y: bool) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut current = Vec::new();
+    for row in &table.rows {
+        let x = row.first().copied().unwrap_or(f64::NAN);
+        let y = row.get(column).copied().unwrap_or(f64::NAN);
+        if plottable(x, log_x) && plottable(y, log_y) {
+            current.push((x, y));
+        } else if !current.is_empty() {
+            out.push(std::mem::take(&mut current));
+        }
+    }
+    if !current.is_empty() {
+        out.push(current);
+    }
+    out
+}
+
+fn render<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    table: &Table,
+    panels: &[Panel],
+    opts: &PlotOptions,
+) -> Result<(), OutputError> {
+    let m = Metrics::for_size(opts.width, opts.height);
+    root.fill(&WHITE).map_err(plot_err)?;
+    let body = if opts.title.is_empty() {
+        root.margin(m.em(0.6), 0, 0, 0)
+    } else {
+        let font = (style::FAMILY, m.title).into_font().color(&BLACK);
+        root.titled(&opts.title, font)
+            .map_err(plot_err)?
+            .margin(m.em(0.3), 0, 0, 0)
+    };
+    let n = panels.len() as u32;
+    let (_, body_h) = body.dim_in_pixel();
+    let x_area_bottom = m.em(3.2);
+    let x_area_inner = m.em(0.5);
+    let gap = m.em(0.7);
+    let bottom_margin = m.em(0.4);
+    let fixed = x_area_bottom + (n - 1) * x_area_inner + (n - 1) * gap + bottom_margin;
+    let plot_h = body_h.saturating_sub(fixed) / n;
+    if plot_h < m.em(3.0) {
+        return Err(OutputError::Plot(format!(
+            "a {}x{} figure is too small for {n} panels",
+            opts.width, opts.height
+        )));
+    }
+    let y_ticks = (plot_h as f64 / (1.8 * m.font)).clamp(2.0, 10.0) as usize;
+    let plans: Vec<PanelPlan> = panels
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let values = p.columns.iter().flat_map(|&c| {
+                table.rows.iter().filter_map(move |r| {
+                    let x = r.first().copied().unwrap_or(f64::NAN);
+                    // The y range only counts points that will be drawn.
+                    plottable(x, opts.log_x).then(|| r.get(c).copied().unwrap_or(f64::NAN))
+                })
+            });
+            PanelPlan {
+                y: Axis::new(values, p.log_y, true, y_ticks),
+                y_label: p.y_label.clone(),
+                bottom: i + 1 == panels.len(),
+                series: p
+                    .columns
+                    .iter()
+                    .map(|&c| SeriesData {
+                        name: table.columns[c].clone(),
+                        segments: segments(table, c, opts.log_x, p.log_y),
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let label_font = (style::FAMILY, m.font).into_font();
+    let mut label_w = 0;
+    for plan in &plans {
+        for label in plan.y.labels() {
+            let (w, _) = body
+                .estimate_text_size(&label, &label_font.clone().into())
+                .map_err(plot_err)?;
+            label_w = label_w.max(w);
+        }
+    }
+    let y_area = label_w
+        + m.em(0.9)
+        + if plans.iter().any(|p| !p.y_label.is_empty()) {
+            m.em(1.6)
+        } else {
+            0
+        };
+    let right = m.em(1.5);
+    let plot_w = opts.width.saturating_sub(y_area + right + m.em(0.4));
+    let x_ticks = (plot_w as f64 / (4.5 * m.font)).clamp(2.0, 10.0) as usize;
+    let x_values = table
+        .rows
+        .iter()
+        .map(|r| r.first().copied().unwrap_or(f64::NAN));
+    let x = Axis::new(x_values, opts.log_x, false, x_ticks);
+    let layout = Layout {
+        metrics: m,
+        y_area,
+        x_area_bottom,
+        x_area_inner,
+        gap,
+        right,
+        left: m.em(0.4),
+    };
+    let mut rest = body.margin(0, bottom_margin, 0, 0);
+    for plan in &plans {
+        let h = gap
+            + plot_h
+            + if plan.bottom {
+                x_area_bottom
+            } else {
+                x_area_inner
+            };
+        let (area, below) = if plan.bottom {
+            (rest.clone(), rest.clone())
+        } else {
+            rest.split_vertically(h)
+        };
+        draw_panel(&area, &x, plan, &opts.x_label, &layout)?;
+        rest = below;
+    }
+    root.present().map_err(plot_err)
+}

@@ -1,0 +1,386 @@
+//! `integrate`: print-time landing, step control and switch handling around the RK engine.
+
+mod switch;
+
+use crate::control::{dop853_ratio, max_ratio, modern_factor, rms_ratio, tolerances};
+use crate::error::IntegrationError;
+use crate::method::Control;
+use crate::rk::{eval_rhs, Hermite, RkEngine};
+use crate::settings::{Flow, Settings, Stats};
+use crate::system::OdeSystem;
+use crate::tableau::ErrorEstimate;
+
+/// A step within this fraction of the remaining distance is stretched to land exactly,
+/// so rounding never leaves a sliver step before a print time.
+const LAND_SLACK: f64 = 1e-6;
+
+/// Integrates `sys` from `y0` over `[s.t0, s.t1]`, calling `observer` at every print time
+/// t0 + k·print_interval <= t1 (and at t1 if it is not one) with the state there. The
+/// observer may stop the run early by returning [`Flow::Stop`].
+pub fn integrate(
+    sys: &mut dyn OdeSystem,
+    y0: &[f64],
+    s: &Settings,
+    observer: &mut dyn FnMut(f64, &[f64]) -> Flow,
+) -> Result<Stats, IntegrationError> {
+    s.validate()?;
+    let n = sys.dim();
+    if y0.len() != n {
+        return Err(IntegrationError::InvalidSettings(format!(
+            "initial state has {} components but the system has {n}",
+            y0.len()
+        )));
+    }
+    if let Some(index) = y0.iter().position(|v| !v.is_finite()) {
+        return Err(IntegrationError::NonFinite {
+            t: s.t0,
+            y: y0.to_vec(),
+            index,
+        });
+    }
+    let tab = s
+        .method
+        .tableau()
+        .ok_or_else(|| IntegrationError::InvalidSettings("unknown method".into()))?;
+    let control = if s.fixed_step.is_some() || tab.error == ErrorEstimate::None {
+        Control::Fixed
+    } else {
+        s.method.control()
+    };
+    let ng = sys.n_guards();
+    let mut run = Run {
+        sys,
+        s,
+        control,
+        rk: RkEngine::new(tab, n),
+        t: s.t0,
+        y: y0.to_vec(),
+        k1_valid: false,
+        h_prop: 0.0,
+        rejected_last: false,
+        tol: vec![0.0; n],
+        g_cur: vec![0.0; ng],
+        g_new: vec![0.0; ng],
+        g_tmp: vec![0.0; ng],
+        herm: Hermite::new(n),
+        stats: Stats::default(),
+        last_switch: f64::NEG_INFINITY,
+        small_switches: 0,
+    };
+    run.go(observer)
+}
+
+/// The print times t0 + k·P, with t1 standing in for the first one that reaches it.
+struct Schedule {
+    t0: f64,
+    t1: f64,
+    p: f64,
+    k: u64,
+    done: bool,
+}
+
+impl Schedule {
+    fn current(&self) -> f64 {
+        if self.k == 0 {
+            return self.t0;
+        }
+        let tk = self.t0 + self.k as f64 * self.p;
+        let slack = 1e-9 * self.p + 4.0 * f64::EPSILON * self.t1.abs();
+        if tk >= self.t1 - slack {
+            self.t1
+        } else {
+            tk
+        }
+    }
+
+    fn advance(&mut self) {
+        if self.current() == self.t1 {
+            self.done = true;
+        } else {
+            self.k += 1;
+        }
+    }
+}
+
+struct Run<'a> {
+    sys: &'a mut dyn OdeSystem,
+    s: &'a Settings,
+    control: Control,
+    rk: RkEngine,
+    t: f64,
+    y: Vec<f64>,
+    /// Whether the engine's first stage holds f(t, y).
+    k1_valid: bool,
+    /// The controller's step proposal, kept apart from the clipped step actually taken.
+    h_prop: f64,
+    rejected_last: bool,
+    tol: Vec<f64>,
+    g_cur: Vec<f64>,
+    g_new: Vec<f64>,
+    g_tmp: Vec<f64>,
+    herm: Hermite,
+    stats: Stats,
+    last_switch: f64,
+    small_switches: u32,
+}
+
+impl Run<'_> {
+    fn go(
+        &mut self,
+        observer: &mut dyn FnMut(f64, &[f64]) -> Flow,
+    ) -> Result<Stats, IntegrationError> {
+        let s = self.s;
+        self.sys
+            .update_modes(self.t, &self.y)
+            .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
+        self.eval_guards_cur()?;
+        let mut sched = Schedule {
+            t0: s.t0,
+            t1: s.t1,
+            p: s.print_interval,
+            k: 0,
+            done: false,
+        };
+        self.h_prop = self.initial_step()?;
+        loop {
+            let target = sched.current();
+            while self.t < target {
+                self.attempt(target)?;
+            }
+            if observer(self.t, &self.y) == Flow::Stop {
+                break;
+            }
+            sched.advance();
+            if sched.done {
+                break;
+            }
+        }
+        self.stats.rhs_evals = self.rk.evals;
+        Ok(self.stats)
+    }
+
+    fn eval_guards_cur(&mut self) -> Result<(), IntegrationError> {
+        if self.g_cur.is_empty() {
+            return Ok(());
+        }
+        self.sys
+            .guards(self.t, &self.y, &mut self.g_cur)
+            .map_err(|e| IntegrationError::system(self.t, &self.y, e))
+    }
+
+    fn ensure_k1(&mut self) -> Result<(), IntegrationError> {
+        if !self.k1_valid {
+            self.rk.eval_k1(self.sys, self.t, &self.y)?;
+            self.k1_valid = true;
+        }
+        Ok(())
+    }
+
+    /// Largest step the controller may propose.
+    fn h_cap(&self) -> f64 {
+        let s = self.s;
+        let span = s.t1 - s.t0;
+        match self.control {
+            Control::HalveDouble { .. } => s.print_interval.min(s.h_max.unwrap_or(f64::INFINITY)),
+            _ => span.min(s.h_max.unwrap_or(f64::INFINITY)),
+        }
+    }
+
+    /// The LEANS smallest step: print_interval/NMAX and/or h_min.
+    fn leans_floor(&self) -> Option<f64> {
+        let s = self.s;
+        let from_nmax = s.nmax.map(|m| s.print_interval / f64::from(m));
+        match (from_nmax, s.h_min) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    fn initial_step(&mut self) -> Result<f64, IntegrationError> {
+        let s = self.s;
+        Ok(match self.control {
+            Control::Fixed => s.fixed_step.unwrap_or(s.print_interval / 10.0),
+            Control::HalveDouble { .. } => self.h_cap(),
+            Control::Modern => self.hairer_initial_step()?,
+        })
+    }
+
+    /// Hairer's starting-step heuristic (HNW I, §II.4): make the first Euler step's error and
+    /// the change of f over it both about 1 % of the tolerance.
+    fn hairer_initial_step(&mut self) -> Result<f64, IntegrationError> {
+        self.ensure_k1()?;
+        let s = self.s;
+        let n = self.y.len();
+        tolerances(s.norm, s.rtol, s.atol, &self.y, &self.y, &mut self.tol);
+        let rms = |v: &[f64], tol: &[f64]| rms_ratio(v, tol);
+        let f0 = self.rk.k1().to_vec();
+        let d0 = rms(&self.y, &self.tol);
+        let d1 = rms(&f0, &self.tol);
+        let cap = self.h_cap();
+        let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min(cap);
+        let y1: Vec<f64> = (0..n).map(|i| self.y[i] + h0 * f0[i]).collect();
+        let mut f1 = vec![0.0; n];
+        eval_rhs(self.sys, &mut self.rk.evals, self.t + h0, &y1, &mut f1)?;
+        let diff: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / h0).collect();
+        let d2 = rms(&diff, &self.tol);
+        let q1 = f64::from(self.rk.tab.error_order + 1);
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(1.0 / q1)
+        };
+        Ok((100.0 * h0).min(h1).min(cap))
+    }
+
+    fn too_small(&self, h: f64) -> bool {
+        h < 1e-14 * self.t.abs().max(1.0)
+    }
+
+    /// One step attempt towards `target`: accepted (t advances, possibly only to a switch)
+    /// or rejected (the proposal shrinks).
+    fn attempt(&mut self, target: f64) -> Result<(), IntegrationError> {
+        let attempts = self.stats.steps + self.stats.rejected;
+        if attempts >= self.s.max_steps as u64 {
+            return Err(IntegrationError::TooManySteps {
+                t: self.t,
+                y: self.y.clone(),
+                steps: attempts,
+            });
+        }
+        let remaining = target - self.t;
+        let landing = remaining <= self.h_prop * (1.0 + LAND_SLACK);
+        let h = if landing { remaining } else { self.h_prop };
+        // Fixed steps are not checked by a controller; a step that cannot move t would loop.
+        if !landing && self.too_small(h) {
+            return Err(self.step_too_small(h));
+        }
+        let clipped = h < self.h_prop;
+        self.ensure_k1()?;
+        self.rk.step(self.sys, self.t, &self.y, h)?;
+        if !self.accept_or_reject(h, clipped)? {
+            return Ok(());
+        }
+        self.stats.steps += 1;
+        let t_end = if landing { target } else { self.t + h };
+        if !self.g_cur.is_empty() && self.check_switch(t_end)? {
+            return Ok(());
+        }
+        self.t = t_end;
+        std::mem::swap(&mut self.y, &mut self.rk.y_new);
+        std::mem::swap(&mut self.g_cur, &mut self.g_new);
+        if self.rk.tab.fsal {
+            self.rk.fsal_advance();
+        } else {
+            self.k1_valid = false;
+        }
+        Ok(())
+    }
+
+    /// Applies the step-size rule to the step just taken; true when it is accepted.
+    fn accept_or_reject(&mut self, h: f64, clipped: bool) -> Result<bool, IntegrationError> {
+        let s = self.s;
+        match self.control {
+            Control::Fixed => Ok(true),
+            Control::Modern => {
+                tolerances(
+                    s.norm,
+                    s.rtol,
+                    s.atol,
+                    &self.y,
+                    &self.rk.y_new,
+                    &mut self.tol,
+                );
+                let ratio = match self.rk.tab.error {
+                    ErrorEstimate::Dop853 { .. } => {
+                        dop853_ratio(&self.rk.err, &self.rk.err3, &self.tol)
+                    }
+                    _ => rms_ratio(&self.rk.err, &self.tol),
+                };
+                let fac = modern_factor(ratio, self.rk.tab.error_order);
+                if ratio <= 1.0 {
+                    let fac = if self.rejected_last {
+                        fac.min(1.0)
+                    } else {
+                        fac
+                    };
+                    let h_new = (h * fac).min(self.h_cap());
+                    // A clipped step says nothing against the longer proposal unless its own
+                    // error already asks for a shrink.
+                    self.h_prop = if clipped && fac >= 1.0 {
+                        self.h_prop.max(h_new)
+                    } else {
+                        h_new
+                    };
+                    self.rejected_last = false;
+                    Ok(true)
+                } else {
+                    self.stats.rejected += 1;
+                    self.rejected_last = true;
+                    let mut h_new = h * fac;
+                    if let Some(h_min) = s.h_min {
+                        if h <= h_min * (1.0 + 1e-12) {
+                            return Err(self.step_too_small(h_new));
+                        }
+                        h_new = h_new.max(h_min);
+                    }
+                    if self.too_small(h_new) {
+                        return Err(self.step_too_small(h_new));
+                    }
+                    self.h_prop = h_new;
+                    Ok(false)
+                }
+            }
+            Control::HalveDouble { double_below } => {
+                tolerances(
+                    s.norm,
+                    s.rtol,
+                    s.atol,
+                    &self.y,
+                    &self.rk.y_new,
+                    &mut self.tol,
+                );
+                let ratio = max_ratio(&self.rk.err, &self.tol);
+                let floor = self.leans_floor();
+                if ratio > 1.0 {
+                    if let Some(fl) = floor {
+                        if h <= fl * (1.0 + 1e-9) {
+                            self.stats.forced_min_steps += 1;
+                            return Ok(true);
+                        }
+                    }
+                    self.stats.rejected += 1;
+                    let mut h_new = 0.5 * h;
+                    if let Some(fl) = floor {
+                        h_new = h_new.max(fl);
+                    }
+                    if self.too_small(h_new) {
+                        return Err(self.step_too_small(h_new));
+                    }
+                    self.h_prop = h_new;
+                    Ok(false)
+                } else {
+                    let next = if ratio <= double_below {
+                        (2.0 * h).min(self.h_cap())
+                    } else {
+                        h
+                    };
+                    self.h_prop = if clipped { self.h_prop.max(next) } else { next };
+                    Ok(true)
+                }
+            }
+        }
+    }
+
+    fn step_too_small(&self, h: f64) -> IntegrationError {
+        IntegrationError::StepTooSmall {
+            t: self.t,
+            y: self.y.clone(),
+            h,
+        }
+    }
+}

@@ -1,0 +1,116 @@
+//! Handling a guard crossing found after an accepted step.
+
+use super::Run;
+use crate::error::IntegrationError;
+use crate::rk::eval_rhs;
+use crate::switching::locate;
+
+/// Switches that advance time by less than this fraction of the run count as chattering.
+const CHATTER_ADVANCE: f64 = 1e-9;
+const CHATTER_COUNT: u32 = 100;
+
+impl Run<'_> {
+    /// After an accepted step to `t_end`: if a guard went negative, locates the earliest
+    /// crossing, moves the state to the right end of its bracket and re-derives the modes.
+    /// Returns true when a switch was made (the state is then already committed).
+    pub(super) fn check_switch(&mut self, t_end: f64) -> Result<bool, IntegrationError> {
+        self.sys
+            .guards(t_end, &self.rk.y_new, &mut self.g_new)
+            .map_err(|e| IntegrationError::system(t_end, &self.rk.y_new, e))?;
+        let crossed = self
+            .g_cur
+            .iter()
+            .zip(&self.g_new)
+            .any(|(&a, &b)| a >= 0.0 && b < 0.0);
+        if !crossed {
+            return Ok(false);
+        }
+        let (t0, h) = (self.t, t_end - self.t);
+        let tol = (1e-12 * t0.abs().max(1.0)).max(1e-9 * h);
+
+        // Phase 1: on the cubic Hermite interpolant, which costs no right-hand side.
+        self.herm.t0 = t0;
+        self.herm.h = h;
+        self.herm.y0.copy_from_slice(&self.y);
+        self.herm.f0.copy_from_slice(self.rk.k1());
+        self.herm.y1.copy_from_slice(&self.rk.y_new);
+        if self.rk.tab.fsal {
+            self.herm.f1.copy_from_slice(self.rk.k_last());
+        } else {
+            eval_rhs(
+                self.sys,
+                &mut self.rk.evals,
+                t_end,
+                &self.rk.y_new,
+                &mut self.herm.f1,
+            )?;
+        }
+        let mut ga = self.g_cur.clone();
+        let mut gb = self.g_new.clone();
+        let mut ybuf = vec![0.0; self.y.len()];
+        let herm = &self.herm;
+        let sys = &mut *self.sys;
+        let rough = locate(
+            |t, g| {
+                herm.eval(t, &mut ybuf);
+                sys.guards(t, &ybuf, g)
+                    .map_err(|e| IntegrationError::system(t, &ybuf, e))
+            },
+            t0,
+            t_end,
+            &mut ga,
+            &mut gb,
+            &mut self.g_tmp,
+            tol,
+            &[],
+        )?;
+        let hints = rough.map_or_else(Vec::new, |c| vec![c.tb, c.ta]);
+
+        // Phase 2: on true RK steps from t0, so the switch point is a genuine RK solution.
+        ga.copy_from_slice(&self.g_cur);
+        gb.copy_from_slice(&self.g_new);
+        let rk = &mut self.rk;
+        let y0 = &self.y;
+        let exact = locate(
+            |t, g| {
+                rk.step(sys, t0, y0, t - t0)?;
+                sys.guards(t, &rk.y_new, g)
+                    .map_err(|e| IntegrationError::system(t, &rk.y_new, e))
+            },
+            t0,
+            t_end,
+            &mut ga,
+            &mut gb,
+            &mut self.g_tmp,
+            tol,
+            &hints,
+        )?;
+        let Some(cross) = exact else {
+            return Ok(false);
+        };
+        // Phase 2 overwrote the engine's output; retake the step to the bracket's right end.
+        self.rk.step(self.sys, t0, &self.y, cross.tb - t0)?;
+        self.t = cross.tb;
+        std::mem::swap(&mut self.y, &mut self.rk.y_new);
+        self.k1_valid = false;
+        self.sys
+            .update_modes(self.t, &self.y)
+            .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
+        self.eval_guards_cur()?;
+        self.stats.switches += 1;
+        if self.t - self.last_switch < CHATTER_ADVANCE * (self.s.t1 - self.s.t0) {
+            self.small_switches += 1;
+            if self.small_switches >= CHATTER_COUNT {
+                return Err(IntegrationError::Chattering {
+                    t: self.t,
+                    y: self.y.clone(),
+                    guard: cross.guard,
+                });
+            }
+        } else {
+            self.small_switches = 0;
+        }
+        self.last_switch = self.t;
+        Ok(true)
+    }
+}

@@ -1,0 +1,206 @@
+//! MassSolver against nalgebra references and on singular / ill-conditioned matrices.
+
+use ergon_solve::{LinearError, MassSolver, RCOND_MIN};
+use nalgebra::{DMatrix, DVector};
+
+/// A small deterministic generator so the "random" matrices are reproducible.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+fn packed_upper(m: &DMatrix<f64>) -> Vec<f64> {
+    let n = m.nrows();
+    let mut v = Vec::new();
+    for i in 0..n {
+        for j in i..n {
+            v.push(m[(i, j)]);
+        }
+    }
+    v
+}
+
+fn reference(m: &DMatrix<f64>, f: &[f64]) -> Vec<f64> {
+    let x = m
+        .clone()
+        .lu()
+        .solve(&DVector::from_column_slice(f))
+        .expect("reference solve");
+    x.iter().copied().collect()
+}
+
+fn assert_close(x: &[f64], want: &[f64], tol: f64) {
+    let scale = want.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    for (a, b) in x.iter().zip(want) {
+        assert!((a - b).abs() <= tol * scale, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn random_spd_matches_nalgebra() {
+    let mut rng = Lcg(7);
+    for n in [1, 2, 3, 6, 12, 24] {
+        let b = DMatrix::from_fn(n, n, |_, _| rng.next());
+        let m = &b * b.transpose() + DMatrix::identity(n, n) * 0.5;
+        let mut solver = MassSolver::new(n);
+        // Several solves through the same solver exercise the recycled buffer.
+        for _ in 0..3 {
+            let f: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            let mut x = f.clone();
+            solver.solve(&packed_upper(&m), &mut x).unwrap();
+            assert_close(&x, &reference(&m, &f), 1e-10);
+        }
+    }
+}
+
+#[test]
+fn indefinite_symmetric_goes_through_lu() {
+    // Eigenvalues 3 and -1: Cholesky fails, LU succeeds.
+    let m = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+    let mut x = vec![3.0, 0.0];
+    let mut solver = MassSolver::new(2);
+    solver.solve(&packed_upper(&m), &mut x).unwrap();
+    // x = M⁻¹ (3, 0) = (-1, 2).
+    assert_close(&x, &[-1.0, 2.0], 1e-14);
+
+    let mut rng = Lcg(11);
+    let n = 8;
+    let b = DMatrix::from_fn(n, n, |_, _| rng.next());
+    let m = &b + b.transpose() - DMatrix::identity(n, n) * 0.3;
+    assert!(
+        m.clone().cholesky().is_none(),
+        "test matrix must be indefinite"
+    );
+    let f: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+    let mut solver = MassSolver::new(n);
+    for _ in 0..2 {
+        let mut x = f.clone();
+        solver.solve(&packed_upper(&m), &mut x).unwrap();
+        assert_close(&x, &reference(&m, &f), 1e-10);
+    }
+    // And the solver still handles an SPD matrix afterwards.
+    let spd = DMatrix::identity(n, n) * 2.0;
+    let mut x = f.clone();
+    solver.solve(&packed_upper(&spd), &mut x).unwrap();
+    assert_close(&x, &f.iter().map(|v| v / 2.0).collect::<Vec<_>>(), 1e-15);
+}
+
+#[test]
+fn singular_matrices_are_singular() {
+    let mut solver = MassSolver::new(2);
+    let mut f = vec![1.0, 2.0];
+    assert_eq!(
+        solver.solve(&[1.0, 1.0, 1.0], &mut f),
+        Err(LinearError::Singular)
+    );
+    assert_eq!(f, [1.0, 2.0], "f must be untouched on error");
+    assert_eq!(
+        solver.solve(&[0.0, 0.0, 0.0], &mut f),
+        Err(LinearError::Singular)
+    );
+    let mut solver = MassSolver::new(3);
+    // Rank 2: third row = first + second.
+    let m = DMatrix::from_row_slice(3, 3, &[2.0, 1.0, 3.0, 1.0, 1.0, 2.0, 3.0, 2.0, 5.0]);
+    let mut f = vec![1.0, 0.0, 0.0];
+    let r = solver.solve(&packed_upper(&m), &mut f);
+    assert!(
+        matches!(
+            r,
+            Err(LinearError::Singular) | Err(LinearError::IllConditioned { .. })
+        ),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn ill_conditioned_matrix_reports_its_rcond() {
+    // M = [[1, 1], [1, 1 + δ]]: 1/cond₁ = δ/(2 + δ)².
+    let delta = 1e-15;
+    let mut solver = MassSolver::new(2);
+    let mut f = vec![1.0, 0.0];
+    match solver.solve(&[1.0, 1.0, 1.0 + delta], &mut f) {
+        Err(LinearError::IllConditioned { rcond }) => {
+            let d = (1.0 + delta) - 1.0;
+            let want = d / (2.0 + d).powi(2);
+            assert!(rcond / want > 0.5 && rcond / want < 2.0, "rcond {rcond:e}");
+            assert!(rcond < RCOND_MIN);
+        }
+        other => panic!("expected IllConditioned, got {other:?}"),
+    }
+}
+
+#[test]
+fn hager_estimate_tracks_the_true_condition_number() {
+    // Hilbert 6×6: cond₁ ≈ 2.9e7. Hager's estimate is a lower bound of ‖H⁻¹‖₁, so rcond is
+    // at least the true one, and in practice within a small factor.
+    let n = 6;
+    let hilbert = DMatrix::from_fn(n, n, |i, j| 1.0 / (i + j + 1) as f64);
+    let inv = hilbert.clone().try_inverse().unwrap();
+    let norm1 = |m: &DMatrix<f64>| {
+        (0..m.ncols())
+            .map(|j| m.column(j).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let true_rcond = 1.0 / (norm1(&hilbert) * norm1(&inv));
+    let f: Vec<f64> = (0..n).map(|i| i as f64 + 1.0).collect();
+    let mut x = f.clone();
+    let mut solver = MassSolver::new(n);
+    solver.solve(&packed_upper(&hilbert), &mut x).unwrap();
+    assert_close(&x, &reference(&hilbert, &f), 1e-7);
+    let est = solver.last_rcond().unwrap();
+    assert!(
+        est >= true_rcond * (1.0 - 1e-6) && est < 3.0 * true_rcond,
+        "{est:e} vs {true_rcond:e}"
+    );
+
+    // Hilbert 12×12 has cond₁ ≈ 4e16: refused.
+    let n = 12;
+    let h12 = DMatrix::from_fn(n, n, |i, j| 1.0 / (i + j + 1) as f64);
+    let mut solver = MassSolver::new(n);
+    let mut x = vec![1.0; n];
+    match solver.solve(&packed_upper(&h12), &mut x) {
+        Err(LinearError::IllConditioned { rcond }) => assert!(rcond < 1e-14, "{rcond:e}"),
+        Err(LinearError::Singular) => {}
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn hager_estimate_is_close_on_a_moderate_matrix() {
+    // A diagonal matrix has the exact rcond min/max; one just above the limit, one below.
+    let mut solver = MassSolver::new(3);
+    let mut f = vec![1.0, 1.0, 1.0];
+    solver
+        .solve(&[1.0, 0.0, 0.0, 1e-12, 0.0, 1.0], &mut f)
+        .unwrap();
+    assert_close(&f, &[1.0, 1e12, 1.0], 1e-14);
+    let mut f = vec![1.0, 1.0, 1.0];
+    match solver.solve(&[1.0, 0.0, 0.0, 1e-14, 0.0, 1.0], &mut f) {
+        Err(LinearError::IllConditioned { rcond }) => {
+            assert!((rcond / 1e-14 - 1.0).abs() < 1e-12, "{rcond:e}")
+        }
+        other => panic!("expected IllConditioned, got {other:?}"),
+    }
+}
+
+#[test]
+fn non_finite_input_is_an_error_not_a_panic() {
+    let mut solver = MassSolver::new(2);
+    let mut f = vec![1.0, 2.0];
+    assert_eq!(
+        solver.solve(&[f64::NAN, 0.0, 1.0], &mut f),
+        Err(LinearError::Singular)
+    );
+    f[1] = f64::INFINITY;
+    assert_eq!(
+        solver.solve(&[1.0, 0.0, 1.0], &mut f),
+        Err(LinearError::Singular)
+    );
+}

@@ -1,0 +1,425 @@
+//! Printing: plain text in the Ergon language (parses back to the same expression) and LaTeX.
+//!
+//! One printer serves both styles; they differ only in tokens and in how quotients, powers and
+//! parentheses are spelled. Subtraction and division are recovered from the canonical form:
+//! terms with a negative coefficient print after a minus, factors with a negative exponent go
+//! below the fraction bar.
+
+use std::fmt;
+
+use crate::node::{CmpOp, ExprId, Func, Node};
+use crate::number::Number;
+use crate::pool::Pool;
+
+const IF: u8 = 0;
+const OR: u8 = 1;
+const AND: u8 = 2;
+const NOT: u8 = 3;
+const CMP: u8 = 4;
+const ADD: u8 = 5;
+const MUL: u8 = 6;
+const NEG: u8 = 7;
+const POW: u8 = 8;
+const ATOM: u8 = 9;
+
+/// A rendered piece and the precedence of its outermost operator.
+struct Piece(String, u8);
+
+/// The [`fmt::Display`] returned by [`Pool::display`].
+pub struct DisplayExpr<'a> {
+    pool: &'a Pool,
+    e: ExprId,
+}
+
+impl fmt::Display for DisplayExpr<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let p = Printer {
+            pool: self.pool,
+            latex: false,
+        };
+        f.write_str(&p.expr(self.e).0)
+    }
+}
+
+impl Pool {
+    /// Plain text in the Ergon language; parsing it back gives the same expression.
+    pub fn display(&self, e: ExprId) -> DisplayExpr<'_> {
+        DisplayExpr { pool: self, e }
+    }
+
+    /// LaTeX: `\frac`, `\sin`, `q'` as `\dot{q}`, `q1` as `q_{1}`, greek names as letters.
+    pub fn latex(&self, e: ExprId) -> String {
+        Printer {
+            pool: self,
+            latex: true,
+        }
+        .expr(e)
+        .0
+    }
+}
+
+struct Printer<'a> {
+    pool: &'a Pool,
+    latex: bool,
+}
+
+impl Printer<'_> {
+    fn wrap(&self, p: Piece, min: u8) -> String {
+        if p.1 >= min {
+            p.0
+        } else if self.latex {
+            format!("\\left({}\\right)", p.0)
+        } else {
+            format!("({})", p.0)
+        }
+    }
+
+    fn sub(&self, e: ExprId, min: u8) -> String {
+        self.wrap(self.expr(e), min)
+    }
+
+    fn expr(&self, e: ExprId) -> Piece {
+        match self.pool.node(e) {
+            Node::Num(n) => self.number(n),
+            Node::Sym(s) => Piece(
+                if self.latex {
+                    latex_symbol(s)
+                } else {
+                    s.clone()
+                },
+                ATOM,
+            ),
+            Node::Add(xs) => self.add(xs),
+            Node::Mul(xs) => self.mul(xs, false),
+            Node::Pow(..) => self.mul(std::slice::from_ref(&e), false),
+            Node::Fn(f, xs) => self.func(*f, xs),
+            Node::Cmp(op, a, b) => {
+                let s = if self.latex {
+                    latex_cmp(*op)
+                } else {
+                    op.symbol()
+                };
+                Piece(
+                    format!("{} {} {}", self.sub(*a, ADD), s, self.sub(*b, ADD)),
+                    CMP,
+                )
+            }
+            Node::And(a, b) => {
+                let s = if self.latex { "\\land" } else { "and" };
+                Piece(
+                    format!("{} {s} {}", self.sub(*a, AND), self.sub(*b, NOT)),
+                    AND,
+                )
+            }
+            Node::Or(a, b) => {
+                let s = if self.latex { "\\lor" } else { "or" };
+                Piece(
+                    format!("{} {s} {}", self.sub(*a, OR), self.sub(*b, AND)),
+                    OR,
+                )
+            }
+            Node::Not(a) => {
+                let s = if self.latex { "\\lnot " } else { "not " };
+                Piece(format!("{s}{}", self.sub(*a, NOT)), NOT)
+            }
+            Node::If(c, a, b) => {
+                let (c, a, b) = (self.sub(*c, OR), self.sub(*a, OR), self.sub(*b, IF));
+                if self.latex {
+                    Piece(
+                        format!(
+                            "\\begin{{cases}} {a} & \\text{{if }} {c} \\\\ {b} & \\text{{otherwise}} \\end{{cases}}"
+                        ),
+                        ATOM,
+                    )
+                } else {
+                    Piece(format!("if {c} then {a} else {b}"), IF)
+                }
+            }
+        }
+    }
+
+    fn number(&self, n: &Number) -> Piece {
+        let neg = n.is_negative();
+        match *n {
+            Number::Rational(p, 1) => Piece(p.to_string(), if neg { NEG } else { ATOM }),
+            Number::Rational(p, q) if self.latex => {
+                let s = if neg { "-" } else { "" };
+                Piece(
+                    format!("{s}\\frac{{{}}}{{{q}}}", p.unsigned_abs()),
+                    if neg { NEG } else { ATOM },
+                )
+            }
+            Number::Rational(p, q) => Piece(format!("{p}/{q}"), MUL),
+            Number::Float(x) => {
+                let s = if x.is_nan() {
+                    "NaN".to_string()
+                } else if x.is_infinite() {
+                    // Overflows back to inf when parsed.
+                    if x > 0.0 { "1e999" } else { "-1e999" }.to_string()
+                } else {
+                    format!("{x:?}")
+                };
+                let s = if self.latex { latex_float(&s) } else { s };
+                Piece(s, if neg { NEG } else { ATOM })
+            }
+        }
+    }
+
+    fn add(&self, xs: &[ExprId]) -> Piece {
+        let mut pos = Vec::new();
+        let mut negs = Vec::new();
+        let mut konst = None;
+        for &t in xs {
+            match self.pool.node(t) {
+                Node::Num(n) => konst = Some(*n),
+                Node::Mul(fs) if self.coeff(fs).is_some_and(|c| c.is_negative()) => {
+                    negs.push(self.wrap(self.mul(fs, true), MUL))
+                }
+                _ => pos.push(self.sub(t, MUL)),
+            }
+        }
+        if let Some(k) = konst {
+            if k.is_negative() {
+                negs.push(self.wrap(self.number(&k.neg()), MUL));
+            } else {
+                pos.push(self.wrap(self.number(&k), MUL));
+            }
+        }
+        let mut s = String::new();
+        for (i, t) in pos.iter().enumerate() {
+            if i > 0 {
+                s.push_str(" + ");
+            }
+            s.push_str(t);
+        }
+        for t in &negs {
+            s.push_str(if s.is_empty() { "-" } else { " - " });
+            s.push_str(t);
+        }
+        Piece(s, ADD)
+    }
+
+    fn coeff(&self, fs: &[ExprId]) -> Option<Number> {
+        self.pool.as_number(fs[0]).copied()
+    }
+
+    /// `base^exp` for a positive exponent (`exp` given already rendered or as an id).
+    fn power(&self, base: ExprId, exp: Piece, exp_is_half: bool, exp_is_one: bool) -> String {
+        if exp_is_one {
+            return self.sub(base, NEG);
+        }
+        if exp_is_half {
+            return if self.latex {
+                format!("\\sqrt{{{}}}", self.expr(base).0)
+            } else {
+                format!("sqrt({})", self.expr(base).0)
+            };
+        }
+        if self.latex {
+            format!("{}^{{{}}}", self.sub(base, ATOM), exp.0)
+        } else {
+            format!("{}^{}", self.sub(base, ATOM), self.wrap(exp, POW))
+        }
+    }
+
+    /// A product; with `negate`, the product with its coefficient's sign flipped.
+    fn mul(&self, fs: &[ExprId], negate: bool) -> Piece {
+        let mut c = Number::int(1);
+        let mut start = 0;
+        if let Some(n) = self.coeff(fs) {
+            c = n;
+            start = 1;
+        }
+        if negate {
+            c = c.neg();
+        }
+        if c.is_one()
+            && fs.len() == start + 1
+            && !matches!(self.pool.node(fs[start]), Node::Pow(..))
+        {
+            return self.expr(fs[start]);
+        }
+        let mut num: Vec<String> = Vec::new();
+        let mut den: Vec<String> = Vec::new();
+        for &f in &fs[start..] {
+            match self.pool.node(f) {
+                Node::Pow(b, x) => {
+                    let (b, x) = (*b, *x);
+                    match self.pool.node(x) {
+                        Node::Num(n) if n.is_negative() => {
+                            let m = n.neg();
+                            den.push(self.power(b, self.number(&m), is_half(&m), m.is_one()));
+                        }
+                        Node::Mul(xf) if self.coeff(xf).is_some_and(|k| k.is_negative()) => {
+                            let m = self.mul(xf, true);
+                            let (h, o) = match self.coeff(xf).map(|k| k.neg()) {
+                                Some(k) if xf.len() == 1 => (is_half(&k), k.is_one()),
+                                _ => (false, false),
+                            };
+                            den.push(self.power(b, m, h, o));
+                        }
+                        Node::Num(n) => num.push(self.power(b, self.number(n), is_half(n), false)),
+                        _ => num.push(self.power(b, self.expr(x), false, false)),
+                    }
+                }
+                _ => num.push(self.sub(f, NEG)),
+            }
+        }
+        let neg = c.is_negative();
+        let c = c.abs();
+        let sign = if neg { "-" } else { "" };
+        let prec = if neg { MUL.min(NEG) } else { MUL };
+        let join = |v: &[String]| -> String {
+            if !self.latex {
+                return v.join("*");
+            }
+            let mut s = String::new();
+            for (i, t) in v.iter().enumerate() {
+                if i > 0 {
+                    let digit = t.starts_with(|ch: char| ch.is_ascii_digit());
+                    s.push_str(if digit { " \\cdot " } else { " " });
+                }
+                s.push_str(t);
+            }
+            s
+        };
+        if den.is_empty() {
+            if !c.is_one() || num.is_empty() {
+                let cs = self.number(&c);
+                let single = num.is_empty();
+                num.insert(0, if single { cs.0 } else { self.wrap(cs, MUL) });
+            }
+            if num.len() == 1 && !neg && c.is_one() {
+                // A lone factor keeps its own precedence (`x^2`, `sqrt(x)`).
+                let p = match self.pool.node(fs[start]) {
+                    Node::Pow(_, x) if self.pool.as_number(*x).is_some_and(is_half) => ATOM,
+                    _ => POW,
+                };
+                return Piece(num.remove(0), p);
+            }
+            let p = prec;
+            return Piece(format!("{sign}{}", join(&num)), p);
+        }
+        match c {
+            Number::Rational(p, q) => {
+                if p != 1 || num.is_empty() {
+                    num.insert(0, p.to_string());
+                }
+                if q != 1 {
+                    den.insert(0, q.to_string());
+                }
+            }
+            Number::Float(_) => num.insert(0, self.number(&c).0),
+        }
+        if self.latex {
+            return Piece(
+                format!("{sign}\\frac{{{}}}{{{}}}", join(&num), join(&den)),
+                prec,
+            );
+        }
+        let d = if den.len() == 1 {
+            den.remove(0)
+        } else {
+            format!("({})", den.join("*"))
+        };
+        Piece(format!("{sign}{}/{d}", join(&num)), prec)
+    }
+
+    fn func(&self, f: Func, xs: &[ExprId]) -> Piece {
+        let args: Vec<String> = xs.iter().map(|&x| self.expr(x).0).collect();
+        let args = args.join(", ");
+        if !self.latex {
+            return Piece(format!("{}({args})", f.name()), ATOM);
+        }
+        let s = match f {
+            Func::Abs => format!("\\left|{args}\\right|"),
+            Func::Sqrt => format!("\\sqrt{{{args}}}"),
+            _ => {
+                let name = match f {
+                    Func::Sin => "\\sin",
+                    Func::Cos => "\\cos",
+                    Func::Tan => "\\tan",
+                    Func::Exp => "\\exp",
+                    Func::Log => "\\log",
+                    Func::Atan => "\\arctan",
+                    Func::Tanh => "\\tanh",
+                    Func::Min => "\\min",
+                    Func::Max => "\\max",
+                    Func::Atan2 => "\\operatorname{atan2}",
+                    Func::Sign => "\\operatorname{sign}",
+                    Func::Aint => "\\operatorname{aint}",
+                    Func::Abs | Func::Sqrt => "",
+                };
+                format!("{name}\\left({args}\\right)")
+            }
+        };
+        Piece(s, ATOM)
+    }
+}
+
+fn is_half(n: &Number) -> bool {
+    *n == Number::Rational(1, 2)
+}
+
+fn latex_cmp(op: CmpOp) -> &'static str {
+    match op {
+        CmpOp::Lt => "<",
+        CmpOp::Le => "\\le",
+        CmpOp::Gt => ">",
+        CmpOp::Ge => "\\ge",
+        CmpOp::Eq => "=",
+        CmpOp::Ne => "\\ne",
+    }
+}
+
+fn latex_float(s: &str) -> String {
+    match s.split_once('e') {
+        Some((m, e)) => format!("{m} \\cdot 10^{{{e}}}"),
+        None => s.to_string(),
+    }
+}
+
+const GREEK: [&str; 35] = [
+    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
+    "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi",
+    "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi", "Pi", "Sigma", "Upsilon", "Phi", "Psi",
+    "Omega", "varphi",
+];
+
+/// `theta1''` -> `\ddot{\theta}_{1}`; `x_max` -> `x_{max}`; `tip` -> `\mathrm{tip}`.
+fn latex_symbol(name: &str) -> String {
+    let primes = name.len() - name.trim_end_matches('\'').len();
+    let core = &name[..name.len() - primes];
+    let (stem, index) = match core.split_once('_') {
+        Some((s, i)) => (s, i),
+        None => {
+            let cut = core.trim_end_matches(|c: char| c.is_ascii_digit()).len();
+            (&core[..cut], &core[cut..])
+        }
+    };
+    let stem = if stem.is_empty() {
+        core.to_string()
+    } else if GREEK.contains(&stem) {
+        format!("\\{stem}")
+    } else if stem.chars().count() > 1 {
+        format!("\\mathrm{{{stem}}}")
+    } else {
+        stem.to_string()
+    };
+    let base = match primes {
+        0 => stem,
+        1 => format!("\\dot{{{stem}}}"),
+        2 => format!("\\ddot{{{stem}}}"),
+        3 => format!("\\dddot{{{stem}}}"),
+        n => format!("{stem}^{{({n})}}"),
+    };
+    if index.is_empty() || stem_is_whole(core, index) {
+        base
+    } else {
+        format!("{base}_{{{index}}}")
+    }
+}
+
+fn stem_is_whole(core: &str, index: &str) -> bool {
+    index.len() == core.len()
+}

@@ -1,0 +1,112 @@
+//! The n-link pendulum workload: kinetic energy via `TimeDerivative`, then the mass matrix
+//! `d²T/dq_i'dq_j'`. Checked against the closed form; the n = 20 timing is an ignored test.
+
+use std::time::Instant;
+
+use ergon_sym::{ExprId, Pool, TimeDerivative};
+
+struct Pendulum {
+    pool: Pool,
+    q: Vec<ExprId>,
+    qd: Vec<ExprId>,
+    m: ExprId,
+    l: ExprId,
+    mass: Vec<Vec<ExprId>>,
+}
+
+fn build(n: usize) -> Pendulum {
+    let mut p = Pool::new();
+    let t = p.symbol("t");
+    let m = p.symbol("m");
+    let l = p.symbol("l");
+    let q: Vec<_> = (1..=n).map(|i| p.symbol(&format!("q{i}"))).collect();
+    let qd: Vec<_> = (1..=n).map(|i| p.symbol(&format!("q{i}'"))).collect();
+    let qdd: Vec<_> = (1..=n).map(|i| p.symbol(&format!("q{i}''"))).collect();
+    let map = q
+        .iter()
+        .zip(&qd)
+        .chain(qd.iter().zip(&qdd))
+        .map(|(&a, &b)| (a, b));
+    let mut dt = TimeDerivative::new(t, map);
+    let half = p.rational(1, 2);
+    let (mut x, mut y) = (p.zero(), p.zero());
+    let mut terms = Vec::new();
+    for &qk in &q {
+        let s = p.sin(qk);
+        let c = p.cos(qk);
+        let ls = p.mul(l, s);
+        let lc = p.mul(l, c);
+        x = p.add(x, ls);
+        y = p.sub(y, lc);
+        let (vx, vy) = (dt.apply(&mut p, x), dt.apply(&mut p, y));
+        let (vx2, vy2) = (p.powi(vx, 2), p.powi(vy, 2));
+        let v2 = p.add(vx2, vy2);
+        terms.push(p.product(&[half, m, v2]));
+    }
+    let kin = p.sum(&terms);
+    let grad: Vec<_> = qd.iter().map(|&v| p.diff(kin, v)).collect();
+    let mass = grad
+        .iter()
+        .map(|&g| qd.iter().map(|&v| p.diff(g, v)).collect())
+        .collect();
+    Pendulum {
+        pool: p,
+        q,
+        qd,
+        m,
+        l,
+        mass,
+    }
+}
+
+#[test]
+fn mass_matrix_matches_closed_form() {
+    let n = 4;
+    let pd = build(n);
+    let qv = [0.3, -1.1, 2.0, 0.7];
+    let (mv, lv) = (1.7, 0.6);
+    let env = |e: ExprId| {
+        if e == pd.m {
+            return Some(mv);
+        }
+        if e == pd.l {
+            return Some(lv);
+        }
+        if let Some(i) = pd.q.iter().position(|&s| s == e) {
+            return Some(qv[i]);
+        }
+        pd.qd
+            .iter()
+            .position(|&s| s == e)
+            .map(|i| 0.1 * i as f64 - 0.2)
+    };
+    for i in 0..n {
+        for j in 0..n {
+            // Links k >= max(i, j) all move with q_i and q_j: M_ij = (n - max) m l² cos(q_i - q_j).
+            let want = (n - i.max(j)) as f64 * mv * lv * lv * (qv[i] - qv[j]).cos();
+            let got = pd.pool.eval(pd.mass[i][j], &env).unwrap();
+            assert!(
+                (got - want).abs() < 1e-12,
+                "M[{i}][{j}] = {got}, want {want}"
+            );
+            // No velocity may survive in M.
+            for &v in &pd.qd {
+                assert!(!pd.pool.free_symbols(pd.mass[i][j]).contains(&v));
+            }
+        }
+    }
+}
+
+#[test]
+#[ignore = "timing; run with --release -- --ignored --nocapture"]
+fn pendulum_20_timing() {
+    let start = Instant::now();
+    let pd = build(20);
+    let el = start.elapsed();
+    let ops = pd.pool.count_ops(&pd.mass.concat());
+    println!(
+        "20-link pendulum: T, velocities and 400 second derivatives in {el:?}; \
+         pool {} nodes, M has {ops} ops",
+        pd.pool.len()
+    );
+}

@@ -1,0 +1,267 @@
+//! Compilation of a [`Program`] to native code with Cranelift.
+
+mod codegen;
+mod libm;
+mod spill;
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+use cranelift_codegen::ir::{types, AbiParam, FuncRef, UserFuncName};
+use cranelift_codegen::settings::{self, Configurable};
+use cranelift_codegen::Context;
+use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{default_libcall_names, Linkage, Module};
+
+use crate::error::TapeError;
+use crate::evaluate::{check_lengths, Evaluate};
+use crate::program::Program;
+use libm::Libm;
+
+/// How hard Cranelift optimises the generated code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum JitOptLevel {
+    /// No mid-end optimisation: fastest compilation.
+    None,
+    /// Cranelift's `speed` level (e-graph rewrites, alias analysis).
+    #[default]
+    Speed,
+}
+
+/// Cranelift's register allocator, which dominates compile time on large programs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Regalloc {
+    /// Backtracking with live-range splitting: better code (random tapes ran about 1.4×
+    /// faster), about 3–4× slower to compile.
+    #[default]
+    Backtracking,
+    /// A single linear pass: fastest compilation (about 1.5 µs per instruction here).
+    SinglePass,
+}
+
+/// Knobs for [`JitFunction::compile_with`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct JitOptions {
+    /// Cranelift optimisation level.
+    pub opt_level: JitOptLevel,
+    /// Register allocator.
+    pub regalloc: Regalloc,
+    /// Run Cranelift's IR verifier (catches miscompilation early, costs compile time).
+    pub verify: bool,
+}
+
+impl JitOptions {
+    /// The quickest compilation: no mid-end optimisation, single-pass allocation, no
+    /// verifier. For very large programs or tight compile budgets.
+    pub fn fast_compile() -> Self {
+        JitOptions {
+            opt_level: JitOptLevel::None,
+            regalloc: Regalloc::SinglePass,
+            verify: false,
+        }
+    }
+}
+
+impl Default for JitOptions {
+    /// `speed` and backtracking allocation, with the verifier on in debug builds only.
+    fn default() -> Self {
+        JitOptions {
+            opt_level: JitOptLevel::Speed,
+            regalloc: Regalloc::Backtracking,
+            verify: cfg!(debug_assertions),
+        }
+    }
+}
+
+type EvalFn = unsafe extern "C" fn(*const f64, *mut f64);
+
+/// A program compiled to native code. Cloning shares the code; the code lives as long
+/// as any clone does, and calls may run concurrently from several threads.
+#[derive(Clone)]
+pub struct JitFunction {
+    inner: Arc<Compiled>,
+}
+
+struct Compiled {
+    code: EvalFn,
+    n_inputs: usize,
+    n_outputs: usize,
+    code_size: usize,
+    // Never locked: the mutex only makes the (non-`Sync`) module shareable so that its
+    // memory can be released when the last clone is dropped.
+    module: Mutex<Option<JITModule>>,
+}
+
+impl Drop for Compiled {
+    fn drop(&mut self) {
+        let module = self
+            .module
+            .get_mut()
+            .unwrap_or_else(|e| e.into_inner())
+            .take();
+        if let Some(module) = module {
+            // SAFETY: this is the last owner of `code`, and every call borrows an owner,
+            // so no call is running and none can start after this point.
+            unsafe { module.free_memory() };
+        }
+    }
+}
+
+impl std::fmt::Debug for JitFunction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("JitFunction")
+            .field("n_inputs", &self.inner.n_inputs)
+            .field("n_outputs", &self.inner.n_outputs)
+            .field("code_size", &self.inner.code_size)
+            .finish()
+    }
+}
+
+impl JitFunction {
+    /// Compiles a valid program with the default [`JitOptions`].
+    pub fn compile(p: &Program) -> Result<Self, TapeError> {
+        Self::compile_with(p, &JitOptions::default())
+    }
+
+    /// Compiles a valid program.
+    pub fn compile_with(p: &Program, options: &JitOptions) -> Result<Self, TapeError> {
+        p.validate()?;
+        let mut module = new_module(options)?;
+        let jit_err = |e: &dyn std::fmt::Display| TapeError::Jit(e.to_string());
+
+        let target = module.target_config();
+        let ptr_ty = target.pointer_type();
+        let mut ctx: Context = module.make_context();
+        ctx.func.signature.params.push(AbiParam::new(ptr_ty));
+        ctx.func.signature.params.push(AbiParam::new(ptr_ty));
+        let id = module
+            .declare_anonymous_function(&ctx.func.signature)
+            .map_err(|e| jit_err(&e))?;
+        ctx.func.name = UserFuncName::user(0, id.as_u32());
+
+        let mut import_error: Option<TapeError> = None;
+        let mut fctx = FunctionBuilderContext::new();
+        {
+            let mut bcx = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+            let mut refs: HashMap<Libm, FuncRef> = HashMap::new();
+            let mut import = |bcx: &mut FunctionBuilder<'_>, lib: Libm| -> FuncRef {
+                if let Some(&r) = refs.get(&lib) {
+                    return r;
+                }
+                let mut sig = module.make_signature();
+                for _ in 0..lib.arity() {
+                    sig.params.push(AbiParam::new(types::F64));
+                }
+                sig.returns.push(AbiParam::new(types::F64));
+                let fid = match module.declare_function(lib.symbol(), Linkage::Import, &sig) {
+                    Ok(fid) => fid,
+                    Err(e) => {
+                        import_error.get_or_insert(jit_err(&e));
+                        // Any id keeps translation going; the error is reported below.
+                        id
+                    }
+                };
+                let r = module.declare_func_in_func(fid, bcx.func);
+                refs.insert(lib, r);
+                r
+            };
+            codegen::emit(&mut bcx, p, ptr_ty, &mut import)?;
+            bcx.finalize(target);
+        }
+        if let Some(e) = import_error {
+            return Err(e);
+        }
+        module
+            .define_function(id, &mut ctx)
+            .map_err(|e| jit_err(&format!("{e:?}")))?;
+        let code_size = ctx.compiled_code().map_or(0, |c| c.code_buffer().len());
+        module.clear_context(&mut ctx);
+        module.finalize_definitions().map_err(|e| jit_err(&e))?;
+        let ptr = module.get_finalized_function(id);
+        // SAFETY: `ptr` is the entry of the function just defined with the signature
+        // `(ptr, ptr) -> ()` in the host's default (C) calling convention.
+        let code = unsafe { std::mem::transmute::<*const u8, EvalFn>(ptr) };
+        Ok(JitFunction {
+            inner: Arc::new(Compiled {
+                code,
+                n_inputs: p.n_inputs,
+                n_outputs: p.outputs.len(),
+                code_size,
+                module: Mutex::new(Some(module)),
+            }),
+        })
+    }
+
+    /// Evaluates the compiled program. On a length mismatch (see [`Evaluate`]) nothing
+    /// runs and `outputs` is filled with NaN.
+    pub fn call(&self, inputs: &[f64], outputs: &mut [f64]) {
+        // A mismatch has already poisoned `outputs` with NaN; nothing more to do.
+        let _ = self.try_call(inputs, outputs);
+    }
+
+    /// Like [`call`](Self::call), but reports a length mismatch as an error.
+    pub fn try_call(&self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), TapeError> {
+        check_lengths(inputs, outputs, self.inner.n_inputs, self.inner.n_outputs)?;
+        // SAFETY: the code reads exactly `n_inputs` f64 from `inputs` and writes exactly
+        // `n_outputs` f64 to `outputs` (lengths checked above), has no other side effects,
+        // and stays mapped while `self.inner` is alive.
+        unsafe { (self.inner.code)(inputs.as_ptr(), outputs.as_mut_ptr()) };
+        Ok(())
+    }
+
+    /// Size of the generated machine code in bytes.
+    pub fn code_size(&self) -> usize {
+        self.inner.code_size
+    }
+}
+
+impl Evaluate for JitFunction {
+    fn eval(&mut self, inputs: &[f64], outputs: &mut [f64]) {
+        self.call(inputs, outputs);
+    }
+
+    fn n_inputs(&self) -> usize {
+        self.inner.n_inputs
+    }
+
+    fn n_outputs(&self) -> usize {
+        self.inner.n_outputs
+    }
+}
+
+fn new_module(options: &JitOptions) -> Result<JITModule, TapeError> {
+    let jit_err = |e: &dyn std::fmt::Display| TapeError::Jit(e.to_string());
+    let mut flags = settings::builder();
+    let opt = match options.opt_level {
+        JitOptLevel::None => "none",
+        JitOptLevel::Speed => "speed",
+    };
+    let verify = if options.verify { "true" } else { "false" };
+    let regalloc = match options.regalloc {
+        Regalloc::Backtracking => "backtracking",
+        Regalloc::SinglePass => "single_pass",
+    };
+    for (name, value) in [
+        ("opt_level", opt),
+        ("enable_verifier", verify),
+        // Required by cranelift-jit: far calls to the libm wrappers, absolute relocations.
+        ("use_colocated_libcalls", "false"),
+        ("is_pic", "false"),
+        // Huge programs spill a lot; probe the stack so an overflow hits the guard page.
+        ("enable_probestack", "true"),
+        ("probestack_strategy", "inline"),
+        ("regalloc_algorithm", regalloc),
+    ] {
+        flags.set(name, value).map_err(|e| jit_err(&e))?;
+    }
+    let isa = cranelift_native::builder()
+        .map_err(|e| jit_err(&e))?
+        .finish(settings::Flags::new(flags))
+        .map_err(|e| jit_err(&e))?;
+    let mut builder = JITBuilder::with_isa(isa, default_libcall_names());
+    for lib in Libm::ALL {
+        builder.symbol(lib.symbol(), lib.address());
+    }
+    Ok(JITModule::new(builder))
+}
