@@ -177,11 +177,11 @@ fn check(path: &Path) -> ExitCode {
 
 fn derive(path: &Path, latex: bool) -> ExitCode {
     finish((|| {
-        let (_, compiled) = compile(path, Backend::Interpreter)?;
+        let (_, mut compiled) = compile(path, Backend::Interpreter)?;
         let text = if latex {
-            ergon_engine::equations_latex(&compiled)
+            ergon_engine::equations_latex(&mut compiled)
         } else {
-            ergon_engine::equations_text(&compiled)
+            ergon_engine::equations_text(&mut compiled)
         };
         print!("{text}");
         Ok(())

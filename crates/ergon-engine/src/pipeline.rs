@@ -274,12 +274,8 @@ impl Compiled {
 
     /// The first-order system for the given parameter values.
     pub fn system(&self, params: &[f64]) -> MechSystem {
-        MechSystem::new(
-            self.model.coords.len(),
-            self.evaluator(),
-            params,
-            self.discs.clone(),
-        )
+        let names = self.model.coords.iter().map(|c| c.name.clone()).collect();
+        MechSystem::new(names, self.evaluator(), params, self.discs.clone())
     }
 
     /// The values and settings of a run, checked.
@@ -415,7 +411,7 @@ impl Compiled {
             names
                 .iter()
                 .zip(y)
-                .map(|(n, v)| format!("{n} = {v:.6e}"))
+                .map(|(n, v)| format!("{n} = {v}"))
                 .collect::<Vec<_>>()
                 .join(", ")
         };

@@ -10,13 +10,40 @@ fn is_sum(c: &Compiled, e: ExprId) -> bool {
     matches!(c.model.pool.node(e), Node::Add(_))
 }
 
+/// Larger expressions are printed as derived: expanding them could take long and would
+/// not make them readable anyway.
+const SIMPLIFY_LIMIT: usize = 2000;
+
+/// The equations in their most readable form (expanded, `sin² + cos²` reduced), when that
+/// is smaller than the derived form.
+fn readable(c: &mut Compiled) -> ergon_mech::Equations {
+    let mut eq = c.equations.clone();
+    let pool = &mut c.model.pool;
+    let mut simplify = |e: ExprId| {
+        if pool.count_ops(&[e]) <= SIMPLIFY_LIMIT {
+            pool.simplify(e)
+        } else {
+            e
+        }
+    };
+    for row in eq.mass.iter_mut() {
+        for m in row.iter_mut() {
+            *m = simplify(*m);
+        }
+    }
+    for f in eq.rhs.iter_mut() {
+        *f = simplify(*f);
+    }
+    eq
+}
+
 /// The mass matrix, right-hand side and each coordinate's equation, as plain text in the model
 /// language's notation.
-pub fn equations_text(c: &Compiled) -> String {
+pub fn equations_text(c: &mut Compiled) -> String {
+    let eq = &readable(c);
     let pool = &c.model.pool;
     let names: Vec<&str> = c.model.coords.iter().map(|k| k.name.as_str()).collect();
     let n = names.len();
-    let eq = &c.equations;
     let mut s = String::new();
     if !c.model.title.is_empty() {
         let _ = writeln!(s, "{}", c.model.title);
@@ -76,10 +103,10 @@ pub fn equations_text(c: &Compiled) -> String {
 }
 
 /// The same equations as a LaTeX `aligned` block.
-pub fn equations_latex(c: &Compiled) -> String {
+pub fn equations_latex(c: &mut Compiled) -> String {
+    let eq = &readable(c);
     let pool = &c.model.pool;
     let n = c.model.coords.len();
-    let eq = &c.equations;
     let mut s = String::from("\\begin{aligned}\n");
     let zero_id = |e: ExprId| pool.as_number(e).is_some_and(|x| x.is_zero());
     for i in 0..n {

@@ -17,13 +17,20 @@ pub struct MechSystem {
     /// Index of the first parameter input; modes follow the parameters.
     mode_base: usize,
     n_mass: usize,
+    names: Vec<String>,
     /// Evaluations of the compiled right-hand side.
     pub evals: u64,
 }
 
 impl MechSystem {
     /// `eval` computes `[M upper triangle, f, guards]` from `[t, q, q', params, modes]`.
-    pub fn new(n: usize, eval: Box<dyn Evaluate>, params: &[f64], discs: Vec<Disc>) -> Self {
+    pub fn new(
+        names: Vec<String>,
+        eval: Box<dyn Evaluate>,
+        params: &[f64],
+        discs: Vec<Disc>,
+    ) -> Self {
+        let n = names.len();
         let mode_base = 1 + 2 * n + params.len();
         let mut inputs = vec![0.0; mode_base + discs.len()];
         inputs[1 + 2 * n..mode_base].copy_from_slice(params);
@@ -38,6 +45,7 @@ impl MechSystem {
             discs,
             mode_base,
             n_mass,
+            names,
             evals: 0,
         }
     }
@@ -66,6 +74,41 @@ impl MechSystem {
     }
 }
 
+impl MechSystem {
+    /// Name the first non-finite entry of M or f, so the user learns which equation broke.
+    fn check_finite(&self) -> Result<(), SystemError> {
+        let n = self.n;
+        if let Some(k) = self.outputs[..self.n_mass]
+            .iter()
+            .position(|x| !x.is_finite())
+        {
+            // Row-major packed upper triangle: find (i, j) of entry k.
+            let (mut i, mut start) = (0, 0);
+            while start + (n - i) <= k {
+                start += n - i;
+                i += 1;
+            }
+            let j = i + (k - start);
+            return Err(SystemError {
+                message: format!(
+                    "the mass matrix entry M[{}, {}] is {}",
+                    self.names[i], self.names[j], self.outputs[k]
+                ),
+            });
+        }
+        let f = &self.outputs[self.n_mass..self.n_mass + n];
+        if let Some(i) = f.iter().position(|x| !x.is_finite()) {
+            return Err(SystemError {
+                message: format!(
+                    "the right-hand side of the equation of `{}` (forces and velocity terms) is {}",
+                    self.names[i], f[i]
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
 impl OdeSystem for MechSystem {
     fn dim(&self) -> usize {
         2 * self.n
@@ -76,6 +119,7 @@ impl OdeSystem for MechSystem {
         self.run(t, y);
         dy[..n].copy_from_slice(&y[n..]);
         dy[n..].copy_from_slice(&self.outputs[self.n_mass..self.n_mass + n]);
+        self.check_finite()?;
         self.solver.solve(&self.outputs[..self.n_mass], &mut dy[n..]).map_err(|e| SystemError {
             message: match e {
                 LinearError::Singular => "the mass matrix is singular".to_string(),

@@ -160,3 +160,48 @@ impl Pool {
         }
     }
 }
+
+impl Pool {
+    /// A simpler form of `e` for people to read: expand, rewrite `sin(u)^2` as
+    /// `1 - cos(u)^2` (so that `sin² + cos²` pairs cancel), expand and collect again. Returns
+    /// whichever of `e` and the result has fewer operations, so it never makes things worse.
+    /// Only done when a caller asks (printing of derived equations); compiled code uses the
+    /// unexpanded DAG.
+    pub fn simplify(&mut self, e: ExprId) -> ExprId {
+        let expanded = self.expand(e);
+        let mut memo = FxHashMap::default();
+        let reduced = self.reduce_sin_squares(expanded, &mut memo);
+        let r = self.expand(reduced);
+        if self.count_ops(&[r]) <= self.count_ops(&[e]) {
+            r
+        } else {
+            e
+        }
+    }
+
+    fn reduce_sin_squares(&mut self, e: ExprId, memo: &mut FxHashMap<ExprId, ExprId>) -> ExprId {
+        if let Some(&r) = memo.get(&e) {
+            return r;
+        }
+        let inner = self.rebuild(e, &mut |p, c| p.reduce_sin_squares(c, memo));
+        let r = match self.node(inner).clone() {
+            Node::Pow(b, x) => match (
+                self.node(b).clone(),
+                self.as_number(x).and_then(|n| n.as_integer()),
+            ) {
+                (Node::Fn(crate::Func::Sin, args), Some(n)) if n >= 2 => {
+                    let c = self.cos(args[0]);
+                    let c2 = self.powi(c, 2);
+                    let one_minus = self.sub(ONE, c2);
+                    let even = self.powi(one_minus, n / 2);
+                    let odd = self.powi(b, n % 2);
+                    self.mul(even, odd)
+                }
+                _ => inner,
+            },
+            _ => inner,
+        };
+        memo.insert(e, r);
+        r
+    }
+}
