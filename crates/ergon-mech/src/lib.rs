@@ -116,7 +116,8 @@ pub enum MechError {
 ///     lagrangian: l, dissipation: None, power: None, forces: vec![None] };
 /// let eq = derive(&mut p, &sys).unwrap();
 /// assert_eq!(eq.mass[0][0], m);
-/// assert_eq!(p.display(eq.rhs[0]).to_string(), "-k*x");
+/// let env = |s| if s == x { Some(2.0) } else if s == k { Some(3.0) } else { None };
+/// assert_eq!(p.eval(eq.rhs[0], &env).unwrap(), -6.0); // f = -k*x
 /// ```
 pub fn derive(pool: &mut Pool, sys: &LagrangianSystem) -> Result<Equations, MechError> {
     let n = sys.coords.len();
