@@ -50,6 +50,13 @@ fn rhs(c: &mut Criterion) {
             solver.solve(&m, &mut dy[n..]).unwrap();
         })
     });
+    let m_fixed = m.clone();
+    group.bench_function("mass-matrix solve only", |b| {
+        b.iter(|| {
+            dy[n..].copy_from_slice(&f);
+            solver.solve(black_box(&m_fixed), &mut dy[n..]).unwrap();
+        })
+    });
     let mut eval = compiled.evaluator();
     let mut inputs = vec![0.0; 1 + 2 * n + values.params.len()];
     inputs[1..1 + 2 * n].copy_from_slice(&y);

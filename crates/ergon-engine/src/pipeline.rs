@@ -264,6 +264,22 @@ impl Compiled {
         &self.dynamics
     }
 
+    /// The frozen discontinuities of [`dynamics_program`](Self::dynamics_program), in mode
+    /// order: mode input `k` and guard output `k` belong to `discs()[k]`.
+    pub fn discs(&self) -> &[Disc] {
+        &self.discs
+    }
+
+    /// The output program: inputs `[t, q, q', q'', params]`, one output per model output.
+    pub fn output_program(&self) -> &Program {
+        &self.outputs
+    }
+
+    /// Whether any output uses an acceleration (so `q''` must be solved for at print times).
+    pub fn outputs_need_accel(&self) -> bool {
+        self.outputs_need_accel
+    }
+
     /// A fresh evaluator of the right-hand side.
     pub fn evaluator(&self) -> Box<dyn Evaluate> {
         match (&self.jit, self.backend) {

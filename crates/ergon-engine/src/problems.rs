@@ -48,18 +48,30 @@ pub fn nlink_pendulum(n: usize, q0: f64, stop: f64) -> String {
 ///
 /// `M_ij = (n - max(i, j)) cos(q_i - q_j)` and
 /// `f_i = -sum_j (n - max(i, j)) sin(q_i - q_j) q_j'^2 - g (n - i) sin q_i` (0-based).
+///
+/// # Panics
+/// If `n > 64` (the sines and cosines live in stack arrays, so the benchmark measures
+/// arithmetic, not allocation).
 pub fn nlink_hand_written(n: usize, y: &[f64], m_upper: &mut [f64], f: &mut [f64]) {
     let g = 9.81;
     let (q, w) = y.split_at(n);
+    // n sines and cosines; the angle differences come from the addition formulas, as a
+    // careful hand-coder would write it.
+    assert!(n <= 64, "nlink_hand_written supports n <= 64");
+    let mut s = [0.0; 64];
+    let mut c = [0.0; 64];
+    for i in 0..n {
+        (s[i], c[i]) = q[i].sin_cos();
+    }
     let mut k = 0;
     for i in 0..n {
-        let mut fi = -g * (n - i) as f64 * q[i].sin();
+        let mut fi = -g * (n - i) as f64 * s[i];
         for j in 0..n {
-            let c = (n - i.max(j)) as f64;
-            let (s, co) = (q[i] - q[j]).sin_cos();
-            fi -= c * s * w[j] * w[j];
+            let weight = (n - i.max(j)) as f64;
+            let sin_ij = s[i] * c[j] - c[i] * s[j];
+            fi -= weight * sin_ij * w[j] * w[j];
             if j >= i {
-                m_upper[k] = c * co;
+                m_upper[k] = weight * (c[i] * c[j] + s[i] * s[j]);
                 k += 1;
             }
         }

@@ -5,6 +5,15 @@ use nalgebra::{Cholesky, DMatrix, DVector, Dyn, LU};
 /// Below this reciprocal condition number the solution is refused as meaningless.
 pub const RCOND_MIN: f64 = 1e-13;
 
+/// On the Cholesky path, Hager's estimator runs only when the pivot screen
+/// (min Lᵢᵢ / max Lᵢᵢ)², an upper bound of the 2-norm rcond, falls below this. The
+/// estimator costs about a dozen triangular solve pairs, several times the factorization,
+/// and is paid at every right-hand-side evaluation; a well-conditioned mass matrix passes
+/// the screen at the cost of n comparisons. Near-singular mass matrices of mechanical
+/// systems (a vanishing inertia, a singular configuration) show up as a collapsing pivot,
+/// which the screen catches far above `RCOND_MIN`.
+pub const SCREEN_RCOND: f64 = 1e-6;
+
 /// Why a mass-matrix solve failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LinearError {
@@ -67,7 +76,8 @@ impl MassSolver {
     }
 
     /// The estimated rcond of the matrix of the last successful solve (`None` before one,
-    /// and for n = 0).
+    /// and for n = 0): Hager's 1-norm estimate, or the pivot screen when the matrix passed
+    /// it (see [`SCREEN_RCOND`]).
     pub fn last_rcond(&self) -> Option<f64> {
         self.last_rcond
     }
@@ -129,8 +139,24 @@ impl MassSolver {
         norm1: f64,
         f: &mut [f64],
     ) -> Result<(), LinearError> {
-        let inv_norm = self.inverse_norm1(factor).ok_or(LinearError::Singular)?;
-        let rcond = 1.0 / (norm1 * inv_norm);
+        let screened = match factor {
+            Factor::Chol(c) => {
+                let l = c.l_dirty();
+                let (lo, hi) = (0..self.n).fold((f64::INFINITY, 0.0_f64), |(lo, hi), i| {
+                    (lo.min(l[(i, i)]), hi.max(l[(i, i)]))
+                });
+                let screen = (lo / hi).powi(2);
+                (screen >= SCREEN_RCOND).then_some(screen)
+            }
+            Factor::Lu(_) => None,
+        };
+        let rcond = match screened {
+            Some(screen) => screen,
+            None => {
+                let inv_norm = self.inverse_norm1(factor).ok_or(LinearError::Singular)?;
+                1.0 / (norm1 * inv_norm)
+            }
+        };
         if !rcond.is_finite() || rcond == 0.0 {
             return Err(LinearError::Singular);
         }

@@ -138,9 +138,10 @@ fn ill_conditioned_matrix_reports_its_rcond() {
 
 #[test]
 fn hager_estimate_tracks_the_true_condition_number() {
-    // Hilbert 6×6: cond₁ ≈ 2.9e7. Hager's estimate is a lower bound of ‖H⁻¹‖₁, so rcond is
-    // at least the true one, and in practice within a small factor.
-    let n = 6;
+    // Hilbert 8×8: cond₁ ≈ 3.4e10, so its pivots fail the screen and Hager's estimator runs.
+    // The estimate is a lower bound of ‖H⁻¹‖₁, so rcond is at least the true one, and in
+    // practice within a small factor.
+    let n = 8;
     let hilbert = DMatrix::from_fn(n, n, |i, j| 1.0 / (i + j + 1) as f64);
     let inv = hilbert.clone().try_inverse().unwrap();
     let norm1 = |m: &DMatrix<f64>| {
@@ -153,12 +154,20 @@ fn hager_estimate_tracks_the_true_condition_number() {
     let mut x = f.clone();
     let mut solver = MassSolver::new(n);
     solver.solve(&packed_upper(&hilbert), &mut x).unwrap();
-    assert_close(&x, &reference(&hilbert, &f), 1e-7);
+    assert_close(&x, &reference(&hilbert, &f), 1e-4);
     let est = solver.last_rcond().unwrap();
     assert!(
         est >= true_rcond * (1.0 - 1e-6) && est < 3.0 * true_rcond,
         "{est:e} vs {true_rcond:e}"
     );
+
+    // Hilbert 6×6 (cond₁ ≈ 2.9e7) passes the pivot screen: the reported rcond is the
+    // screen's, an upper bound, still far above the refusal limit.
+    let h6 = DMatrix::from_fn(6, 6, |i, j| 1.0 / (i + j + 1) as f64);
+    let mut solver = MassSolver::new(6);
+    let mut x = vec![1.0; 6];
+    solver.solve(&packed_upper(&h6), &mut x).unwrap();
+    assert!(solver.last_rcond().unwrap() >= 1.0 / 2.9e7);
 
     // Hilbert 12×12 has cond₁ ≈ 4e16: refused.
     let n = 12;

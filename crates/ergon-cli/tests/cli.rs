@@ -1,0 +1,222 @@
+//! The `ergon` binary end to end: exit codes, files written, and what reaches the terminal.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn ergon(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ergon"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the ergon binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ergon-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>, Vec<String>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let mut rows = Vec::new();
+    let mut comments = Vec::new();
+    for l in lines {
+        if l.starts_with('#') {
+            comments.push(l.to_string());
+        } else {
+            rows.push(l.split(',').map(|x| x.parse::<f64>().unwrap()).collect());
+        }
+    }
+    (header, rows, comments)
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in [
+        &["--help"][..],
+        &["check", "--help"],
+        &["derive", "--help"],
+        &["run", "--help"],
+    ] {
+        let o = ergon(sub);
+        assert!(o.status.success(), "{sub:?}: {}", stderr(&o));
+        assert!(stdout(&o).contains("Usage:"), "{sub:?}: {}", stdout(&o));
+    }
+}
+
+#[test]
+fn run_writes_a_complete_csv_with_the_output_names_as_header() {
+    let dir = scratch("csv");
+    let csv = dir.join("sample2.csv");
+    let o = ergon(&[
+        "run",
+        "models/thesis/sample2.erg",
+        "-q",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).is_empty(), "-q prints no table");
+    let (header, rows, comments) = read_csv(&csv);
+    assert_eq!(header, ["t", "q1", "q1'"]);
+    assert!(comments.is_empty());
+    // stop = 4, print = 0.01: 401 print times, starting at the initial values.
+    assert_eq!(rows.len(), 401);
+    assert_eq!(rows[0], [0.0, 1.57, -0.0001]);
+    assert!((rows[400][0] - 4.0).abs() < 1e-12);
+}
+
+#[test]
+fn run_prints_the_table_with_title_and_header() {
+    let o = ergon(&["run", "models/thesis/sample2.erg", "--format", "%12.6e"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let mut lines = out.lines();
+    assert_eq!(lines.next(), Some("Pendulum with damping and a spring"));
+    let header: Vec<&str> = lines.next().unwrap().split_whitespace().collect();
+    assert_eq!(header, ["t", "q1", "q1'"]);
+    let first: Vec<&str> = lines.next().unwrap().split_whitespace().collect();
+    assert_eq!(first, ["0.000000e+00", "1.570000e+00", "-1.000000e-04"]);
+    assert_eq!(out.lines().count(), 2 + 401);
+}
+
+#[test]
+fn set_overrides_initial_values_and_parameters() {
+    let dir = scratch("set");
+    let csv = dir.join("rest.csv");
+    // Hanging straight down at rest, the pendulum stays there.
+    let o = ergon(&[
+        "run",
+        "models/thesis/sample2.erg",
+        "-q",
+        "--set",
+        "q1=0",
+        "--set",
+        "q1'=0",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, rows, _) = read_csv(&csv);
+    assert!(rows.iter().all(|r| r[1] == 0.0 && r[2] == 0.0));
+
+    let o = ergon(&[
+        "run",
+        "models/thesis/sample2.erg",
+        "-q",
+        "--set",
+        "nosuch=1",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("nosuch"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_invalid_model_exits_1_with_a_located_diagnostic() {
+    let dir = scratch("bad");
+    let model = dir.join("bad.erg");
+    std::fs::write(
+        &model,
+        "param m = 1\ncoord x = 0\nT = 1/2*m*x'^2\nV = 1/2*k*x^2\n",
+    )
+    .unwrap();
+    for cmd in ["check", "derive", "run"] {
+        let o = ergon(&[cmd, model.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "{cmd}");
+        let err = stderr(&o);
+        assert!(err.contains("bad.erg:4:9"), "{cmd}: {err}");
+        assert!(err.contains("`k`"), "{cmd}: {err}");
+    }
+    let o = ergon(&["run", dir.join("missing.erg").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("cannot read"));
+}
+
+#[test]
+fn a_failed_run_exits_2_and_keeps_the_rows_marked_incomplete() {
+    let dir = scratch("fail");
+    let model = dir.join("singular.erg");
+    // The inertia (1 - t) vanishes at t = 1: M is singular there.
+    std::fs::write(
+        &model,
+        "coord x = 0, x' = 1\nT = 1/2*(1 - t)*x'^2\nsim stop = 2, print = 0.25\noutput x\n",
+    )
+    .unwrap();
+    let csv = dir.join("partial.csv");
+    let o = ergon(&[
+        "run",
+        model.to_str().unwrap(),
+        "-q",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("the simulation failed"), "{err}");
+    assert!(err.contains("t = "), "the message names the time: {err}");
+    let (header, rows, comments) = read_csv(&csv);
+    assert_eq!(header, ["t", "x"]);
+    assert!(!rows.is_empty() && rows.len() < 9, "{} rows", rows.len());
+    assert!(rows.iter().all(|r| r[0] < 1.0));
+    assert_eq!(comments.len(), 1);
+    assert!(comments[0].starts_with("# incomplete:"), "{}", comments[0]);
+}
+
+#[test]
+fn plots_are_written_as_png_and_svg() {
+    let dir = scratch("plot");
+    let png = dir.join("p.png");
+    let svg = dir.join("p.svg");
+    for p in [&png, &svg] {
+        let o = ergon(&[
+            "run",
+            "models/double_pendulum.erg",
+            "-q",
+            "--plot",
+            p.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("<svg"));
+}
+
+#[test]
+fn derive_prints_each_coordinates_equation() {
+    let o = ergon(&["derive", "models/double_pendulum.erg"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("''"), "{out}");
+    let o = ergon(&["derive", "--latex", "models/double_pendulum.erg"]);
+    assert!(o.status.success());
+    assert!(stdout(&o).contains("\\ddot"), "{}", stdout(&o));
+}
+
+#[test]
+fn an_unknown_method_is_an_input_error() {
+    let o = ergon(&["run", "models/thesis/sample2.erg", "-q", "--method", "rk45"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("rk45"), "{}", stderr(&o));
+}
