@@ -220,3 +220,110 @@ fn an_unknown_method_is_an_input_error() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("rk45"), "{}", stderr(&o));
 }
+
+/// Whether `tool` runs; a missing one fails when `ERGON_REQUIRE_COMPILERS` is set (CI).
+fn have_compiler(tool: &str) -> bool {
+    if Command::new(tool).arg("--version").output().is_ok() {
+        return true;
+    }
+    assert!(
+        std::env::var_os("ERGON_REQUIRE_COMPILERS").is_none(),
+        "`{tool}` is required by this test"
+    );
+    eprintln!("warning: `{tool}` is not installed: its generated program is NOT tested");
+    false
+}
+
+#[test]
+fn emitted_programs_print_the_same_table_as_ergon_run() {
+    let dir = scratch("emit");
+    for (input, expected_header) in [
+        ("tests/decks/thesis1.deck", "T Q1 DQ1DT Q2 DQ2DT"),
+        ("models/thesis/sample2.erg", "t q1 q1'"),
+    ] {
+        let run = ergon(&["run", input]);
+        assert!(run.status.success(), "{}", stderr(&run));
+        let listing = stdout(&run);
+        let header: Vec<&str> = listing.lines().nth(1).unwrap().split_whitespace().collect();
+        assert_eq!(header.join(" "), expected_header);
+        for (lang, tool, ext) in [("c", "gcc", "c"), ("fortran", "gfortran", "f90")] {
+            if !have_compiler(tool) {
+                continue;
+            }
+            let src = dir.join(format!("prog.{ext}"));
+            let o = ergon(&["emit", input, "--lang", lang, "-o", src.to_str().unwrap()]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let exe = dir.join(format!("prog_{ext}"));
+            let mut cmd = Command::new(tool);
+            cmd.arg("-O2")
+                .arg(&src)
+                .arg("-o")
+                .arg(&exe)
+                .current_dir(&dir);
+            if lang == "c" {
+                cmd.arg("-lm");
+            }
+            let b = cmd.output().unwrap();
+            assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+            let out = Command::new(&exe).output().unwrap();
+            assert!(out.status.success());
+            assert_eq!(
+                String::from_utf8_lossy(&out.stdout),
+                listing,
+                "{input} {lang}: the generated program's table differs from `ergon run`"
+            );
+        }
+    }
+}
+
+#[test]
+fn convert_writes_a_model_that_runs_to_the_same_table() {
+    let dir = scratch("convert");
+    let model = dir.join("thesis1.erg");
+    let o = ergon(&[
+        "convert",
+        "tests/decks/thesis1.deck",
+        "-o",
+        model.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let a = dir.join("deck.csv");
+    let b = dir.join("model.csv");
+    let o = ergon(&[
+        "run",
+        "tests/decks/thesis1.deck",
+        "-q",
+        "-o",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = ergon(&[
+        "run",
+        model.to_str().unwrap(),
+        "-q",
+        "-o",
+        b.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (ha, ra, _) = read_csv(&a);
+    let (hb, rb, _) = read_csv(&b);
+    assert_eq!(ha, ["T", "Q1", "DQ1DT", "Q2", "DQ2DT"]);
+    assert_eq!(hb, ["t", "Q1", "DQ1DT", "Q2", "DQ2DT"]);
+    assert_eq!(
+        ra, rb,
+        "the converted model runs to the same numbers, bit for bit"
+    );
+    let o = ergon(&["convert", "models/thesis/sample2.erg"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("not a card deck"), "{}", stderr(&o));
+}
+
+#[test]
+fn linearize_prints_the_modes_of_the_spring_chain() {
+    let o = ergon(&["linearize", "models/spring_chain3.erg"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("Oscillatory modes:"), "{out}");
+    // w1 = 2*5*sin(pi/8) rad/s = 0.6090595990 Hz.
+    assert!(out.contains("6.090595990e-01"), "{out}");
+}

@@ -81,14 +81,34 @@ pub struct Disc {
     pub what: String,
 }
 
+/// What a frozen discontinuity switches on, so that a program derived from the same
+/// expressions (the Jacobian) can read the mode of the program it differentiates instead of
+/// freezing a mode of its own: `abs(x)` and `sign(a, x)` both switch on the sign of `x`, and
+/// the derivative of `min(a, b)` is `if a <= b then a' else b'`, which switches with `a <= b`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DiscKey {
+    /// The sign of an expression.
+    Sign(ExprId),
+    /// A comparison of two expressions.
+    Cmp(SymCmp, ExprId, ExprId),
+    /// The choice at argument `k` of a `min`/`max` node with more than two arguments (its
+    /// derivative decomposes differently, so nothing else shares it).
+    MinMax(ExprId, usize),
+    /// The truncation of an expression.
+    Trunc(ExprId),
+}
+
 /// A lowered program and the layout of its discontinuities.
 #[derive(Clone, Debug)]
 pub struct Lowered {
-    /// The program. Its inputs are the symbols given to [`lower`], then one per mode.
-    /// Its outputs are the roots, then one guard quantity per discontinuity.
+    /// The program. Its inputs are the symbols given to [`lower`], then the shared mode
+    /// slots of [`lower_shared`], then one per mode of its own.
+    /// Its outputs are the roots, then one guard quantity per discontinuity of its own.
     pub program: Program,
-    /// The frozen discontinuities, in mode order.
+    /// The frozen discontinuities of its own, in mode order.
     pub discs: Vec<Disc>,
+    /// What each of its own discontinuities switches on, in mode order.
+    pub keys: Vec<DiscKey>,
 }
 
 /// A symbol the lowering cannot place: it is not among the inputs.
@@ -106,6 +126,30 @@ pub fn lower(
     dynamic: &[ExprId],
     freeze: bool,
 ) -> Result<Lowered, UnboundSymbol> {
+    lower_shared(
+        pool,
+        roots,
+        inputs,
+        dynamic,
+        freeze,
+        &FxHashMap::default(),
+        0,
+    )
+}
+
+/// [`lower`] for a program that reads the modes of other programs: a frozen term whose
+/// [`DiscKey`] is in `shared` reads the input slot given there instead of a mode of its own.
+/// The program has `n_shared` input slots after the symbols (the slots of `shared` are among
+/// them); its own modes follow.
+pub fn lower_shared(
+    pool: &Pool,
+    roots: &[ExprId],
+    inputs: &[ExprId],
+    dynamic: &[ExprId],
+    freeze: bool,
+    shared: &FxHashMap<DiscKey, u32>,
+    n_shared: u32,
+) -> Result<Lowered, UnboundSymbol> {
     let mut l = Lowerer {
         pool,
         slots: inputs
@@ -118,10 +162,12 @@ pub fn lower(
         memo: FxHashMap::default(),
         consts: FxHashMap::default(),
         insts: Vec::new(),
-        n_inputs: inputs.len() as u32,
+        n_inputs: inputs.len() as u32 + n_shared,
         freeze,
         discs: Vec::new(),
+        keys: Vec::new(),
         guards: Vec::new(),
+        shared,
     };
     let mut outputs = Vec::with_capacity(roots.len());
     for &r in roots {
@@ -138,6 +184,7 @@ pub fn lower(
     Ok(Lowered {
         program: program.optimize(),
         discs: l.discs,
+        keys: l.keys,
     })
 }
 
@@ -152,7 +199,9 @@ struct Lowerer<'p> {
     n_inputs: u32,
     freeze: bool,
     discs: Vec<Disc>,
+    keys: Vec<DiscKey>,
     guards: Vec<Reg>,
+    shared: &'p FxHashMap<DiscKey, u32>,
 }
 
 impl Lowerer<'_> {
@@ -199,13 +248,18 @@ impl Lowerer<'_> {
         d
     }
 
-    /// A new frozen discontinuity with guard quantity `g`; returns the register of its mode.
-    fn mode(&mut self, kind: DiscKind, g: Reg, what: ExprId) -> Reg {
+    /// A new frozen discontinuity with guard quantity `g` (or the shared mode of `key`);
+    /// returns the register of its mode.
+    fn mode(&mut self, kind: DiscKind, g: Reg, what: ExprId, key: DiscKey) -> Reg {
+        if let Some(&slot) = self.shared.get(&key) {
+            return self.push(Inst::Input(slot));
+        }
         let k = self.discs.len() as u32;
         self.discs.push(Disc {
             kind,
             what: self.pool.display(what).to_string(),
         });
+        self.keys.push(key);
         self.guards.push(g);
         self.push(Inst::Input(self.n_inputs + k))
     }
@@ -253,7 +307,7 @@ impl Lowerer<'_> {
                         SymCmp::Gt => (self.push(Inst::Sub(ra, rb)), true),
                         _ => (self.push(Inst::Sub(ra, rb)), false),
                     };
-                    self.mode(DiscKind::Bool { strict }, g, e)
+                    self.mode(DiscKind::Bool { strict }, g, e, DiscKey::Cmp(op, a, b))
                 } else {
                     self.push(Inst::Cmp(cmp_op(op), ra, rb))
                 }
@@ -452,7 +506,7 @@ impl Lowerer<'_> {
                 let b = args[1];
                 let rb = self.expr(b)?;
                 if self.frozen(b) {
-                    let m = self.mode(DiscKind::Sign, rb, b);
+                    let m = self.mode(DiscKind::Sign, rb, b, DiscKey::Sign(b));
                     Ok(self.push(Inst::Mul(m, mag)))
                 } else {
                     Ok(self.push(Inst::Sign(mag, rb)))
@@ -462,7 +516,7 @@ impl Lowerer<'_> {
                 let a = args[0];
                 let ra = self.expr(a)?;
                 if self.frozen(a) {
-                    Ok(self.mode(DiscKind::Trunc, ra, e))
+                    Ok(self.mode(DiscKind::Trunc, ra, e, DiscKey::Trunc(a)))
                 } else {
                     Ok(self.push(Inst::Unary(UnaryFn::Trunc, ra)))
                 }
@@ -470,7 +524,7 @@ impl Lowerer<'_> {
             Func::Min | Func::Max => {
                 let mut acc = self.expr(args[0])?;
                 let mut acc_dyn = self.frozen(args[0]);
-                for &a in &args[1..] {
+                for (k, &a) in args.iter().enumerate().skip(1) {
                     let ra = self.expr(a)?;
                     let dynamic = acc_dyn || self.frozen(a);
                     acc = if dynamic {
@@ -480,7 +534,12 @@ impl Lowerer<'_> {
                         } else {
                             self.push(Inst::Sub(acc, ra))
                         };
-                        let m = self.mode(DiscKind::Bool { strict: false }, g, e);
+                        let key = match (args.len(), f) {
+                            (2, Func::Min) => DiscKey::Cmp(SymCmp::Le, args[0], args[1]),
+                            (2, _) => DiscKey::Cmp(SymCmp::Ge, args[0], args[1]),
+                            _ => DiscKey::MinMax(e, k),
+                        };
+                        let m = self.mode(DiscKind::Bool { strict: false }, g, e, key);
                         self.push(Inst::Select(m, acc, ra))
                     } else if f == Func::Min {
                         self.push(Inst::Min(acc, ra))
@@ -498,7 +557,7 @@ impl Lowerer<'_> {
     fn abs(&mut self, a: ExprId) -> Result<Reg, UnboundSymbol> {
         let ra = self.expr(a)?;
         if self.frozen(a) {
-            let m = self.mode(DiscKind::Sign, ra, a);
+            let m = self.mode(DiscKind::Sign, ra, a, DiscKey::Sign(a));
             Ok(self.push(Inst::Mul(m, ra)))
         } else {
             Ok(self.push(Inst::Unary(UnaryFn::Abs, ra)))

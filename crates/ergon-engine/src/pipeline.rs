@@ -9,8 +9,11 @@ use ergon_sym::ExprId;
 use ergon_syntax::{Diagnostic, Span};
 use ergon_tape::{Evaluate, Interpreter, JitFunction, Program};
 
+use std::sync::Arc;
+
+use crate::jacobian::{JacobianSource, Recipe};
 use crate::lower::{lower, Disc, UnboundSymbol};
-use crate::system::MechSystem;
+use crate::system::{MechSystem, Rates};
 
 /// A model that parsed and elaborated, with its warnings.
 pub struct Loaded {
@@ -22,6 +25,13 @@ pub struct Loaded {
 
 /// Parse and elaborate model text. On failure, every diagnostic found (errors and warnings).
 pub fn load(source: &str) -> Result<Loaded, Vec<Diagnostic>> {
+    load_with(source, &[])
+}
+
+/// [`load`] with `--set` overrides applied at elaboration, so that structural parameters
+/// (the sizes of families, `n` in `x[1..n]`) can change. The same overrides must be given
+/// to the run as well: the others take effect there.
+pub fn load_with(source: &str, overrides: &[(String, f64)]) -> Result<Loaded, Vec<Diagnostic>> {
     let (module, mut diags) = ergon_syntax::parse(source);
     if diags
         .iter()
@@ -29,19 +39,39 @@ pub fn load(source: &str) -> Result<Loaded, Vec<Diagnostic>> {
     {
         return Err(diags);
     }
-    match ergon_model::elaborate(&module, source) {
-        Ok((model, warnings)) => {
-            diags.extend(warnings);
-            Ok(Loaded {
-                model,
-                warnings: diags,
-            })
+    match load_module_with(&module, source, overrides) {
+        Ok(mut loaded) => {
+            diags.append(&mut loaded.warnings);
+            loaded.warnings = diags;
+            Ok(loaded)
         }
         Err(more) => {
             diags.extend(more);
             Err(diags)
         }
     }
+}
+
+/// Elaborate a syntax tree built by another front end (a card deck); `source` is the text
+/// its spans point into.
+pub fn load_module(module: &ergon_syntax::Module, source: &str) -> Result<Loaded, Vec<Diagnostic>> {
+    load_module_with(module, source, &[])
+}
+
+/// [`load_module`] with `--set` overrides applied at elaboration (see [`load_with`]).
+pub fn load_module_with(
+    module: &ergon_syntax::Module,
+    source: &str,
+    overrides: &[(String, f64)],
+) -> Result<Loaded, Vec<Diagnostic>> {
+    // Inputs stay symbols in the model, so that a linearization can differentiate by them;
+    // `compile` substitutes their definitions for everything it runs.
+    let opts = ergon_model::ElabOptions {
+        overrides: overrides.to_vec(),
+        symbolic_inputs: true,
+    };
+    let (model, warnings) = ergon_model::elaborate_with(module, source, &opts)?;
+    Ok(Loaded { model, warnings })
 }
 
 /// How compiled code is executed.
@@ -79,6 +109,9 @@ pub enum EngineError {
     /// Compilation failed (an internal error).
     #[error("compilation failed: {0}")]
     Compile(String),
+    /// The system could not be linearized at the requested point.
+    #[error("cannot linearize: {0}")]
+    Linearize(String),
 }
 
 impl EngineError {
@@ -107,8 +140,8 @@ impl EngineError {
 
 /// The method names `ergon` accepts.
 pub const METHODS: &[&str] = &[
-    "euler", "rk4", "dopri5", "dop853", "leans1", "leans2", "leans3", "leans4", "leans5", "leans6",
-    "leans7",
+    "dopri5", "dop853", "rodas", "auto", "euler", "rk4", "leans1", "leans2", "leans3", "leans4",
+    "leans5", "leans6", "leans7",
 ];
 
 /// A model with its derived and compiled equations, ready to run many times.
@@ -119,14 +152,68 @@ pub struct Compiled {
     pub equations: Equations,
     dynamics: Program,
     discs: Vec<Disc>,
+    rates: Program,
+    rate_discs: Vec<Disc>,
+    rates_jit: Option<JitFunction>,
     outputs: Program,
     outputs_need_accel: bool,
     backend: Backend,
     jit: Option<JitFunction>,
+    jacobian: Arc<JacobianSource>,
+    pub(crate) symbolic: Option<SymbolicParts>,
+}
+
+/// The energies, forces and state derivatives with the inputs as symbols, kept for the input
+/// matrix `B` of a linearization.
+#[derive(Clone)]
+pub(crate) struct SymbolicParts {
+    pub energies: ergon_model::Energies,
+    pub forces: Vec<Option<ExprId>>,
+    pub rates: Vec<ExprId>,
+}
+
+/// Replace the inputs' symbols by their definitions everywhere in `model` (a definition may
+/// use earlier inputs).
+fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
+    if !model.symbolic_inputs || model.inputs.is_empty() {
+        return None;
+    }
+    let parts = SymbolicParts {
+        energies: model.energies.clone(),
+        forces: model.forces.clone(),
+        rates: model.states.iter().map(|s| s.rate).collect(),
+    };
+    let pool = &mut model.pool;
+    let mut map = ergon_sym::FxHashMap::default();
+    for input in &mut model.inputs {
+        input.value = pool.subs(input.value, &map);
+        map.insert(input.symbol, input.value);
+    }
+    let mut sub = |e: &mut ExprId| *e = pool.subs(*e, &map);
+    let en = &mut model.energies;
+    for e in [
+        &mut en.kinetic,
+        &mut en.potential,
+        &mut en.dissipation,
+        &mut en.lagrangian,
+        &mut en.power,
+    ]
+    .into_iter()
+    .flatten()
+    {
+        sub(e);
+    }
+    model.forces.iter_mut().flatten().for_each(&mut sub);
+    model.lets.iter_mut().for_each(|(_, e)| sub(e));
+    model.states.iter_mut().for_each(|s| sub(&mut s.rate));
+    model.outputs.iter_mut().for_each(|o| sub(&mut o.expr));
+    model.symbolic_inputs = false;
+    Some(parts)
 }
 
 /// Derive and compile a model.
 pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineError> {
+    let symbolic = substitute_inputs(&mut model);
     let lagrangian = model.lagrangian();
     let coords: Vec<Coordinate> = model
         .coords
@@ -171,40 +258,85 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         roots.extend_from_slice(&equations.mass[i][i..]);
     }
     roots.extend_from_slice(&equations.rhs);
+    let params: Vec<ExprId> = model.params.iter().map(|p| p.symbol).collect();
     let mut inputs = vec![model.time];
     inputs.extend(model.coords.iter().map(|c| c.q));
     inputs.extend(model.coords.iter().map(|c| c.qd));
+    inputs.extend(model.states.iter().map(|s| s.symbol));
     let dynamic: Vec<ExprId> = inputs.clone();
-    inputs.extend(model.params.iter().map(|p| p.symbol));
+    inputs.extend_from_slice(&params);
     let internal = |e: UnboundSymbol| EngineError::Compile(e.to_string());
     let lowered = lower(&model.pool, &roots, &inputs, &dynamic, true).map_err(internal)?;
+
+    // The states' derivatives, after the mass-matrix solve: [t, q, q', q'', s, params].
+    let rate_roots: Vec<ExprId> = model.states.iter().map(|s| s.rate).collect();
+    let mut rate_inputs = vec![model.time];
+    rate_inputs.extend(model.coords.iter().map(|c| c.q));
+    rate_inputs.extend(model.coords.iter().map(|c| c.qd));
+    rate_inputs.extend(model.coords.iter().map(|c| c.qdd));
+    rate_inputs.extend(model.states.iter().map(|s| s.symbol));
+    let rate_dynamic: Vec<ExprId> = rate_inputs.clone();
+    rate_inputs.extend_from_slice(&params);
+    let rates =
+        lower(&model.pool, &rate_roots, &rate_inputs, &rate_dynamic, true).map_err(internal)?;
 
     let out_roots: Vec<ExprId> = model.outputs.iter().map(|o| o.expr).collect();
     let mut out_inputs = vec![model.time];
     out_inputs.extend(model.coords.iter().map(|c| c.q));
     out_inputs.extend(model.coords.iter().map(|c| c.qd));
     out_inputs.extend(model.coords.iter().map(|c| c.qdd));
-    out_inputs.extend(model.params.iter().map(|p| p.symbol));
+    out_inputs.extend(model.states.iter().map(|s| s.symbol));
+    out_inputs.extend(model.states.iter().map(|s| s.deriv));
+    out_inputs.extend_from_slice(&params);
+    let derived: Vec<ExprId> = model
+        .coords
+        .iter()
+        .map(|c| c.qdd)
+        .chain(model.states.iter().map(|s| s.deriv))
+        .collect();
     let outputs_need_accel = out_roots
         .iter()
-        .any(|&e| model.coords.iter().any(|c| model.pool.depends_on(e, c.qdd)));
+        .any(|&e| derived.iter().any(|&d| model.pool.depends_on(e, d)));
     let out = lower(&model.pool, &out_roots, &out_inputs, &[], false).map_err(internal)?;
-    let jit = match backend {
-        Backend::Jit => Some(
-            JitFunction::compile(&lowered.program)
-                .map_err(|e| EngineError::Compile(e.to_string()))?,
+    let jit_of =
+        |p: &Program| JitFunction::compile(p).map_err(|e| EngineError::Compile(e.to_string()));
+    let (jit, rates_jit) = match backend {
+        Backend::Jit => (
+            Some(jit_of(&lowered.program)?),
+            if model.states.is_empty() {
+                None
+            } else {
+                Some(jit_of(&rates.program)?)
+            },
         ),
-        Backend::Interpreter => None,
+        Backend::Interpreter => (None, None),
+    };
+    let mut keys = lowered.keys.clone();
+    keys.extend_from_slice(&rates.keys);
+    let recipe = Recipe {
+        pool: model.pool.clone(),
+        equations: equations.clone(),
+        time: model.time,
+        coords: model.coords.iter().map(|c| (c.q, c.qd, c.qdd)).collect(),
+        states: model.states.iter().map(|s| (s.symbol, s.rate)).collect(),
+        params,
+        keys,
+        backend,
     };
     Ok(Compiled {
         model,
         equations,
         dynamics: lowered.program,
         discs: lowered.discs,
+        rates: rates.program,
+        rate_discs: rates.discs,
+        rates_jit,
         outputs: out.program,
         outputs_need_accel,
         backend,
         jit,
+        jacobian: Arc::new(JacobianSource::new(recipe)),
+        symbolic,
     })
 }
 
@@ -258,10 +390,24 @@ impl Compiled {
         self.dynamics.op_count()
     }
 
-    /// The compiled dynamics program (inputs `[t, q, q', params, modes]`, outputs
-    /// `[M upper triangle, f, guards]`).
+    /// The compiled dynamics program (inputs `[t, q, q', s, params, modes]`, outputs
+    /// `[M upper triangle, f, guards]`; `s`, the first-order states, is empty for a model
+    /// without `state` statements).
     pub fn dynamics_program(&self) -> &Program {
         &self.dynamics
+    }
+
+    /// The program of the first-order states' derivatives, evaluated after the mass-matrix
+    /// solve: inputs `[t, q, q', q'', s, params, modes]`, outputs `[s', guards]`, with modes
+    /// and guards of its own ([`rate_discs`](Self::rate_discs)). Empty (no outputs) for a
+    /// model without states.
+    pub fn rates_program(&self) -> &Program {
+        &self.rates
+    }
+
+    /// The frozen discontinuities of [`rates_program`](Self::rates_program), in mode order.
+    pub fn rate_discs(&self) -> &[Disc] {
+        &self.rate_discs
     }
 
     /// The frozen discontinuities of [`dynamics_program`](Self::dynamics_program), in mode
@@ -270,12 +416,14 @@ impl Compiled {
         &self.discs
     }
 
-    /// The output program: inputs `[t, q, q', q'', params]`, one output per model output.
+    /// The output program: inputs `[t, q, q', q'', s, s', params]` (`s` and `s'` empty for
+    /// a model without states), one output per model output.
     pub fn output_program(&self) -> &Program {
         &self.outputs
     }
 
-    /// Whether any output uses an acceleration (so `q''` must be solved for at print times).
+    /// Whether any output uses an acceleration or a state's derivative (so the right-hand
+    /// side must be evaluated at print times).
     pub fn outputs_need_accel(&self) -> bool {
         self.outputs_need_accel
     }
@@ -288,10 +436,33 @@ impl Compiled {
         }
     }
 
-    /// The first-order system for the given parameter values.
+    /// The first-order system for the given parameter values. Its exact Jacobian
+    /// ([`MechSystem::fill_jacobian`], [`OdeSystem::jacobian`]) is compiled on first use
+    /// and shared by every system of this model.
     pub fn system(&self, params: &[f64]) -> MechSystem {
-        let names = self.model.coords.iter().map(|c| c.name.clone()).collect();
-        MechSystem::new(names, self.evaluator(), params, self.discs.clone())
+        let names = self
+            .model
+            .coords
+            .iter()
+            .map(|c| c.name.clone())
+            .chain(self.model.states.iter().map(|s| s.name.clone()))
+            .collect();
+        let rates = (!self.model.states.is_empty()).then(|| Rates {
+            eval: match (&self.rates_jit, self.backend) {
+                (Some(j), Backend::Jit) => Box::new(j.clone()) as Box<dyn Evaluate>,
+                _ => Box::new(Interpreter::new(&self.rates).expect("a lowered program is valid")),
+            },
+            discs: self.rate_discs.clone(),
+        });
+        MechSystem::build(
+            names,
+            self.model.states.len(),
+            self.evaluator(),
+            params,
+            self.discs.clone(),
+            rates,
+            Some(Arc::clone(&self.jacobian)),
+        )
     }
 
     /// The values and settings of a run, checked.
@@ -372,12 +543,13 @@ impl Compiled {
     /// Simulate with explicit values and solver settings.
     pub fn run_with(&self, values: &Values, settings: &Settings, method: Method) -> Run {
         let n = self.model.coords.len();
+        let ns = self.model.states.len();
         let mut sys = self.system(&values.params);
-        let mut y0 = values.x0.clone();
-        y0.extend_from_slice(&values.v0);
+        let y0 = values.y0();
         let mut out_eval = Interpreter::new(&self.outputs).expect("a lowered program is valid");
-        let mut out_in = vec![0.0; 1 + 3 * n + values.params.len()];
-        out_in[1 + 3 * n..].copy_from_slice(&values.params);
+        let pbase = 1 + 3 * n + 2 * ns;
+        let mut out_in = vec![0.0; pbase + values.params.len()];
+        out_in[pbase..].copy_from_slice(&values.params);
         let mut out_vals = vec![0.0; self.model.outputs.len()];
         let mut rows: Vec<Vec<f64>> = Vec::new();
         let mut accel_sys = if self.outputs_need_accel {
@@ -385,15 +557,22 @@ impl Compiled {
         } else {
             None
         };
-        let mut dy = vec![0.0; 2 * n];
+        let mut dy = vec![0.0; 2 * n + ns];
         let mut observer = |t: f64, y: &[f64]| -> Flow {
             out_in[0] = t;
-            out_in[1..1 + 2 * n].copy_from_slice(y);
+            out_in[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
+            out_in[1 + 3 * n..1 + 3 * n + ns].copy_from_slice(&y[2 * n..]);
             if let Some(s) = accel_sys.as_mut() {
                 let ok = s.update_modes(t, y).and_then(|_| s.rhs(t, y, &mut dy));
                 match ok {
-                    Ok(()) => out_in[1 + 2 * n..1 + 3 * n].copy_from_slice(&dy[n..]),
-                    Err(_) => out_in[1 + 2 * n..1 + 3 * n].fill(f64::NAN),
+                    Ok(()) => {
+                        out_in[1 + 2 * n..1 + 3 * n].copy_from_slice(&dy[n..2 * n]);
+                        out_in[1 + 3 * n + ns..pbase].copy_from_slice(&dy[2 * n..]);
+                    }
+                    Err(_) => {
+                        out_in[1 + 2 * n..1 + 3 * n].fill(f64::NAN);
+                        out_in[1 + 3 * n + ns..pbase].fill(f64::NAN);
+                    }
                 }
             }
             out_eval.eval(&out_in, &mut out_vals);
@@ -439,6 +618,8 @@ impl Compiled {
                     format!("{}'", self.model.coords[*index].name)
                 } else if *index < 2 * n {
                     format!("{}''", self.model.coords[index - n].name)
+                } else if let Some(s) = self.model.states.get(index - 2 * n) {
+                    format!("{}'", s.name)
                 } else {
                     format!("state {index}")
                 };

@@ -1,14 +1,28 @@
-//! The compiled equations of motion as an [`OdeSystem`]: one call of the compiled program
-//! gives `M` and `f`, a mass-matrix solve gives `q''`.
+//! The compiled equations as an [`OdeSystem`]: one call of the dynamics program gives `M` and
+//! `f`, a mass-matrix solve gives `q''`, and, when the model has first-order states, one call
+//! of the rates program gives their derivatives `s'` from `q''`.
+
+use std::sync::Arc;
 
 use ergon_solve::{LinearError, MassSolver, OdeSystem, SystemError};
 use ergon_tape::Evaluate;
 
+use crate::jacobian::{JacobianCode, JacobianSource};
 use crate::lower::Disc;
 
-/// First-order form of `M(q, q', t)·q'' = f(q, q', t)`: the state is `[q, q']`.
+/// The rates program of a model with first-order states and its inputs.
+pub(crate) struct Rates {
+    /// Computes `[s', guards]` from `[t, q, q', q'', s, params, modes]`.
+    pub eval: Box<dyn Evaluate>,
+    /// The frozen discontinuities of the rates program.
+    pub discs: Vec<Disc>,
+}
+
+/// First-order form of `M(q, q', s, t)·q'' = f(q, q', s, t)` and `s' = g(t, q, q', q'', s)`:
+/// the state is `[q, q', s]`.
 pub struct MechSystem {
     n: usize,
+    ns: usize,
     eval: Box<dyn Evaluate>,
     inputs: Vec<f64>,
     outputs: Vec<f64>,
@@ -17,27 +31,77 @@ pub struct MechSystem {
     /// Index of the first parameter input; modes follow the parameters.
     mode_base: usize,
     n_mass: usize,
+    rates: Option<RatePart>,
+    /// The accelerations of the last evaluation.
+    qdd: Vec<f64>,
+    /// Names of the coordinates, then of the states.
     names: Vec<String>,
+    jacobian: Option<Arc<JacobianSource>>,
+    jac_work: Option<JacWork>,
     /// Evaluations of the compiled right-hand side.
     pub evals: u64,
 }
 
+struct RatePart {
+    eval: Box<dyn Evaluate>,
+    inputs: Vec<f64>,
+    outputs: Vec<f64>,
+    discs: Vec<Disc>,
+    mode_base: usize,
+}
+
+/// Buffers of the Jacobian evaluation.
+struct JacWork {
+    code: Arc<JacobianCode>,
+    eval: Box<dyn Evaluate>,
+    inputs: Vec<f64>,
+    outputs: Vec<f64>,
+}
+
 impl MechSystem {
-    /// `eval` computes `[M upper triangle, f, guards]` from `[t, q, q', params, modes]`.
+    /// `eval` computes `[M upper triangle, f, guards]` from `[t, q, q', params, modes]`
+    /// (a model without first-order states).
     pub fn new(
         names: Vec<String>,
         eval: Box<dyn Evaluate>,
         params: &[f64],
         discs: Vec<Disc>,
     ) -> Self {
-        let n = names.len();
-        let mode_base = 1 + 2 * n + params.len();
+        Self::build(names, 0, eval, params, discs, None, None)
+    }
+
+    /// A system with `ns` first-order states: `names` are the coordinates' then the
+    /// states'; `eval` reads `[t, q, q', s, params, modes]`.
+    pub(crate) fn build(
+        names: Vec<String>,
+        ns: usize,
+        eval: Box<dyn Evaluate>,
+        params: &[f64],
+        discs: Vec<Disc>,
+        rates: Option<Rates>,
+        jacobian: Option<Arc<JacobianSource>>,
+    ) -> Self {
+        let n = names.len() - ns;
+        let mode_base = 1 + 2 * n + ns + params.len();
         let mut inputs = vec![0.0; mode_base + discs.len()];
-        inputs[1 + 2 * n..mode_base].copy_from_slice(params);
+        inputs[1 + 2 * n + ns..mode_base].copy_from_slice(params);
         let n_mass = n * (n + 1) / 2;
         let outputs = vec![0.0; n_mass + n + discs.len()];
+        let rates = rates.map(|r| {
+            let mode_base = 1 + 3 * n + ns + params.len();
+            let mut inputs = vec![0.0; mode_base + r.discs.len()];
+            inputs[1 + 3 * n + ns..mode_base].copy_from_slice(params);
+            RatePart {
+                outputs: vec![0.0; ns + r.discs.len()],
+                eval: r.eval,
+                inputs,
+                discs: r.discs,
+                mode_base,
+            }
+        });
         MechSystem {
             n,
+            ns,
             eval,
             inputs,
             outputs,
@@ -45,26 +109,77 @@ impl MechSystem {
             discs,
             mode_base,
             n_mass,
+            rates,
+            qdd: vec![0.0; n],
             names,
+            jacobian,
+            jac_work: None,
             evals: 0,
         }
     }
 
     fn run(&mut self, t: f64, y: &[f64]) {
+        let (n, ns) = (self.n, self.ns);
         self.inputs[0] = t;
-        self.inputs[1..1 + 2 * self.n].copy_from_slice(y);
+        self.inputs[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
+        self.inputs[1 + 2 * n..1 + 2 * n + ns].copy_from_slice(&y[2 * n..2 * n + ns]);
         self.eval.eval(&self.inputs, &mut self.outputs);
         self.evals += 1;
     }
 
-    /// The current modes of the frozen discontinuities.
-    pub fn modes(&self) -> &[f64] {
-        &self.inputs[self.mode_base..]
+    /// The accelerations from the last [`run`](Self::run), into `self.qdd`.
+    fn solve(&mut self) -> Result<(), SystemError> {
+        let n = self.n;
+        self.check_finite()?;
+        self.qdd
+            .copy_from_slice(&self.outputs[self.n_mass..self.n_mass + n]);
+        if n == 0 {
+            return Ok(());
+        }
+        self.solver
+            .solve(&self.outputs[..self.n_mass], &mut self.qdd)
+            .map_err(|e| SystemError {
+                message: match e {
+                    LinearError::Singular => "the mass matrix is singular".to_string(),
+                    LinearError::IllConditioned { rcond } => {
+                        format!("the mass matrix is badly conditioned (reciprocal condition number {rcond:.1e})")
+                    }
+                },
+            })
+    }
+
+    /// The rates program at `(t, y)` with the accelerations in `self.qdd`.
+    fn run_rates(&mut self, t: f64, y: &[f64]) {
+        let (n, ns) = (self.n, self.ns);
+        let Some(r) = self.rates.as_mut() else {
+            return;
+        };
+        r.inputs[0] = t;
+        r.inputs[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
+        r.inputs[1 + 2 * n..1 + 3 * n].copy_from_slice(&self.qdd);
+        r.inputs[1 + 3 * n..1 + 3 * n + ns].copy_from_slice(&y[2 * n..2 * n + ns]);
+        r.eval.eval(&r.inputs, &mut r.outputs);
+    }
+
+    /// The current modes of the frozen discontinuities: the dynamics program's, then the
+    /// rates program's.
+    pub fn modes(&self) -> Vec<f64> {
+        let mut m = self.inputs[self.mode_base..].to_vec();
+        if let Some(r) = &self.rates {
+            m.extend_from_slice(&r.inputs[r.mode_base..]);
+        }
+        m
     }
 
     /// Describe the `i`-th guard, for messages.
     pub fn guard_name(&self, i: usize) -> &str {
-        &self.discs[i].what
+        match self.discs.get(i) {
+            Some(d) => &d.what,
+            None => match &self.rates {
+                Some(r) => &r.discs[i - self.discs.len()].what,
+                None => "",
+            },
+        }
     }
 
     /// The mass matrix at a state (upper triangle, row-major packed), for diagnostics.
@@ -72,9 +187,12 @@ impl MechSystem {
         self.run(t, y);
         self.outputs[..self.n_mass].to_vec()
     }
-}
 
-impl MechSystem {
+    /// The accelerations `q''` of the last right-hand side evaluation.
+    pub fn accelerations(&self) -> &[f64] {
+        &self.qdd
+    }
+
     /// Name the first non-finite entry of M or f, so the user learns which equation broke.
     fn check_finite(&self) -> Result<(), SystemError> {
         let n = self.n;
@@ -107,31 +225,199 @@ impl MechSystem {
         }
         Ok(())
     }
+
+    /// Settle the modes of one program: a guard may depend on the modes of terms nested
+    /// inside it, so they are set in turn.
+    fn settle(&mut self, t: f64, y: &[f64], rates: bool) -> Result<(), SystemError> {
+        let count = if rates {
+            self.rates.as_ref().map_or(0, |r| r.discs.len())
+        } else {
+            self.discs.len()
+        };
+        for _ in 0..=count.min(8) {
+            let changed = if rates {
+                self.run_rates(t, y);
+                let r = self.rates.as_mut().expect("rates exist when counted");
+                let mut changed = false;
+                for (i, d) in r.discs.iter().enumerate() {
+                    let m = d.kind.mode_of(r.outputs[self.ns + i]);
+                    if r.inputs[r.mode_base + i] != m {
+                        r.inputs[r.mode_base + i] = m;
+                        changed = true;
+                    }
+                }
+                changed
+            } else {
+                self.run(t, y);
+                let base = self.n_mass + self.n;
+                let mut changed = false;
+                for (i, d) in self.discs.iter().enumerate() {
+                    let m = d.kind.mode_of(self.outputs[base + i]);
+                    if self.inputs[self.mode_base + i] != m {
+                        self.inputs[self.mode_base + i] = m;
+                        changed = true;
+                    }
+                }
+                changed
+            };
+            if !changed {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    fn jac_work(&mut self) -> Result<&mut JacWork, SystemError> {
+        if self.jac_work.is_none() {
+            let source = self.jacobian.as_ref().ok_or_else(|| {
+                SystemError::new("internal error: this system was built without a Jacobian")
+            })?;
+            let code = source.code().map_err(SystemError::new)?;
+            let eval = code.evaluator();
+            let mut inputs = vec![0.0; code.n_inputs];
+            let params = &self.inputs[1 + 2 * self.n + self.ns..self.mode_base];
+            inputs[code.param_base..code.param_base + params.len()].copy_from_slice(params);
+            self.jac_work = Some(JacWork {
+                outputs: vec![0.0; code.n_outputs],
+                code,
+                eval,
+                inputs,
+            });
+        }
+        Ok(self.jac_work.as_mut().expect("set above"))
+    }
+
+    /// `∂y'/∂y` at `(t, y)` for the frozen modes, row-major `dim × dim`, from the compiled
+    /// symbolic derivatives: `q''` rows from `M⁻¹ ∂(f − M·q'')/∂y`, state rows from
+    /// `∂s'/∂y + ∂s'/∂q''·∂q''/∂y`.
+    pub fn fill_jacobian(&mut self, t: f64, y: &[f64], jac: &mut [f64]) -> Result<(), SystemError> {
+        let dim = 2 * self.n + self.ns;
+        let mut full = vec![0.0; dim * (dim + 1)];
+        self.derivatives(t, y, &mut full)?;
+        for i in 0..dim {
+            jac[i * dim..(i + 1) * dim].copy_from_slice(&full[i * (dim + 1)..i * (dim + 1) + dim]);
+        }
+        if let Some(k) = jac.iter().position(|v| !v.is_finite()) {
+            return Err(SystemError::new(format!(
+                "the Jacobian entry d({})'/d({}) is {}",
+                self.state_name(k / dim),
+                self.state_name(k % dim),
+                jac[k]
+            )));
+        }
+        Ok(())
+    }
+
+    /// `∂y'/∂t` at `(t, y)` for the frozen modes (the explicit dependence on time).
+    pub fn fill_time_derivative(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dfdt: &mut [f64],
+    ) -> Result<(), SystemError> {
+        let dim = 2 * self.n + self.ns;
+        let mut full = vec![0.0; dim * (dim + 1)];
+        self.derivatives(t, y, &mut full)?;
+        for i in 0..dim {
+            dfdt[i] = full[i * (dim + 1) + dim];
+        }
+        if let Some(i) = dfdt.iter().position(|v| !v.is_finite()) {
+            return Err(SystemError::new(format!(
+                "the time derivative of ({})' is {}",
+                self.state_name(i),
+                dfdt[i]
+            )));
+        }
+        Ok(())
+    }
+
+    /// `[∂y'/∂y, ∂y'/∂t]`, row-major `dim × (dim + 1)`.
+    fn derivatives(&mut self, t: f64, y: &[f64], jac: &mut [f64]) -> Result<(), SystemError> {
+        let (n, ns) = (self.n, self.ns);
+        let dim = 2 * n + ns + 1;
+        self.run(t, y);
+        self.solve()?;
+        let mass = self.outputs[..self.n_mass].to_vec();
+        let qdd = self.qdd.clone();
+        let modes = self.modes();
+        let work = self.jac_work()?;
+        let code = Arc::clone(&work.code);
+        work.inputs[0] = t;
+        work.inputs[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
+        work.inputs[1 + 2 * n..1 + 3 * n].copy_from_slice(&qdd);
+        work.inputs[1 + 3 * n..1 + 3 * n + ns].copy_from_slice(&y[2 * n..2 * n + ns]);
+        work.inputs[code.mode_base..code.mode_base + modes.len()].copy_from_slice(&modes);
+        code.settle_and_eval(&mut *work.eval, &mut work.inputs, &mut work.outputs);
+        let out = &work.outputs;
+        jac.fill(0.0);
+        for i in 0..n {
+            jac[i * dim + n + i] = 1.0;
+        }
+        // `dim` counts the time column from here on.
+        // X = M⁻¹ ∂r/∂y, n × dim, from one factorization.
+        let x = crate::jacobian::solve_columns(&mass, n, &out[..n * dim], dim)
+            .map_err(SystemError::new)?;
+        for i in 0..n {
+            jac[(n + i) * dim..(n + i + 1) * dim].copy_from_slice(&x[i * dim..(i + 1) * dim]);
+        }
+        let (dg, dga) = (&out[n * dim..(n + ns) * dim], &out[(n + ns) * dim..]);
+        for i in 0..ns {
+            let row = &mut jac[(2 * n + i) * dim..(2 * n + i + 1) * dim];
+            row.copy_from_slice(&dg[i * dim..(i + 1) * dim]);
+            for j in 0..n {
+                let a = dga[i * n + j];
+                if a != 0.0 {
+                    for (r, xv) in row.iter_mut().zip(&x[j * dim..(j + 1) * dim]) {
+                        *r += a * xv;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn state_name(&self, k: usize) -> String {
+        let n = self.n;
+        if k < n {
+            self.names[k].clone()
+        } else if k < 2 * n {
+            format!("{}'", self.names[k - n])
+        } else {
+            self.names[k - n].clone()
+        }
+    }
 }
 
 impl OdeSystem for MechSystem {
     fn dim(&self) -> usize {
-        2 * self.n
+        2 * self.n + self.ns
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SystemError> {
-        let n = self.n;
+        let (n, ns) = (self.n, self.ns);
         self.run(t, y);
-        dy[..n].copy_from_slice(&y[n..]);
-        dy[n..].copy_from_slice(&self.outputs[self.n_mass..self.n_mass + n]);
-        self.check_finite()?;
-        self.solver.solve(&self.outputs[..self.n_mass], &mut dy[n..]).map_err(|e| SystemError {
-            message: match e {
-                LinearError::Singular => "the mass matrix is singular".to_string(),
-                LinearError::IllConditioned { rcond } => {
-                    format!("the mass matrix is badly conditioned (reciprocal condition number {rcond:.1e})")
-                }
-            },
-        })
+        self.solve()?;
+        dy[..n].copy_from_slice(&y[n..2 * n]);
+        dy[n..2 * n].copy_from_slice(&self.qdd);
+        if ns > 0 {
+            self.run_rates(t, y);
+            let r = self.rates.as_ref().expect("states have a rates program");
+            dy[2 * n..2 * n + ns].copy_from_slice(&r.outputs[..ns]);
+            if let Some(i) = r.outputs[..ns].iter().position(|x| !x.is_finite()) {
+                return Err(SystemError {
+                    message: format!(
+                        "the derivative of the state `{}` is {}",
+                        self.names[n + i],
+                        r.outputs[i]
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     fn n_guards(&self) -> usize {
-        self.discs.len()
+        self.discs.len() + self.rates.as_ref().map_or(0, |r| r.discs.len())
     }
 
     fn guards(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SystemError> {
@@ -142,26 +428,48 @@ impl OdeSystem for MechSystem {
                 .kind
                 .distance(self.inputs[self.mode_base + i], self.outputs[base + i]);
         }
+        if self.rates.as_ref().is_some_and(|r| !r.discs.is_empty()) {
+            self.solve()?;
+            self.run_rates(t, y);
+            let nd = self.discs.len();
+            let r = self.rates.as_ref().expect("checked above");
+            for (i, d) in r.discs.iter().enumerate() {
+                g[nd + i] = d
+                    .kind
+                    .distance(r.inputs[r.mode_base + i], r.outputs[self.ns + i]);
+            }
+        }
         Ok(())
     }
 
     fn update_modes(&mut self, t: f64, y: &[f64]) -> Result<(), SystemError> {
-        // A guard may depend on the modes of terms nested inside it, so settle them in turn.
-        let base = self.n_mass + self.n;
-        for _ in 0..=self.discs.len().min(8) {
+        self.settle(t, y, false)?;
+        if self.rates.as_ref().is_some_and(|r| !r.discs.is_empty()) {
             self.run(t, y);
-            let mut changed = false;
-            for (i, d) in self.discs.iter().enumerate() {
-                let m = d.kind.mode_of(self.outputs[base + i]);
-                if self.inputs[self.mode_base + i] != m {
-                    self.inputs[self.mode_base + i] = m;
-                    changed = true;
-                }
-            }
-            if !changed {
-                return Ok(());
-            }
+            self.solve()?;
+            self.settle(t, y, true)?;
         }
         Ok(())
+    }
+
+    fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut [f64]) -> Result<bool, SystemError> {
+        if self.jacobian.is_none() {
+            return Ok(false);
+        }
+        self.fill_jacobian(t, y, jac)?;
+        Ok(true)
+    }
+
+    fn time_derivative(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dfdt: &mut [f64],
+    ) -> Result<bool, SystemError> {
+        if self.jacobian.is_none() {
+            return Ok(false);
+        }
+        self.fill_time_derivative(t, y, dfdt)?;
+        Ok(true)
     }
 }

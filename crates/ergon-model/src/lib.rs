@@ -2,16 +2,21 @@
 //!
 //! This crate owns elaboration: it takes the syntax tree of a `.erg` file (from `ergon-syntax`),
 //! resolves every name, checks what the user wrote against the rules of the language, and
-//! builds a [`Model`]: parameters, generalized coordinates with their initial values, the energy
-//! statements and forces as symbolic expressions (in an `ergon-sym` pool), the simulation
-//! settings and the output list. Every problem becomes a [`Diagnostic`] with a span in the user's
-//! file and a message in the user's terms. Other front ends (the 1973 card decks) build the same
-//! [`Model`]. It must not depend on mechanics, compilation, numerics or output: a model is data.
+//! builds a [`Model`]: parameters, generalized coordinates with their initial values, first-order
+//! states with their derivatives, the energy statements and forces as symbolic expressions (in an `ergon-sym` pool), the simulation
+//! settings and the output list. Indexed families, vectors and matrices are expanded here, one
+//! scalar parameter, coordinate, definition or input per element (named `x[1]`, `K[1,2]`), so
+//! nothing downstream knows about them; sizes are fixed at elaboration, which is why
+//! [`elaborate_with`] takes the `--set` overrides of structural parameters. Every problem
+//! becomes a [`Diagnostic`] with a span in the user's file and a message in the user's terms.
+//! Other front ends (the 1973 card decks) build the same [`Model`]. It must not depend on
+//! mechanics, compilation, numerics or output: a model is data.
 
 mod elaborate;
+mod value;
 mod values;
 
-pub use elaborate::elaborate;
+pub use elaborate::{elaborate, elaborate_with, ElabOptions};
 pub use values::{SimValues, Values, ValuesError};
 
 use ergon_sym::{ExprId, Pool};
@@ -49,6 +54,26 @@ pub struct Coord {
     pub init_pos: Option<ExprId>,
     /// Initial velocity; `None` means 0.
     pub init_vel: Option<ExprId>,
+    /// Where it was declared.
+    pub span: Span,
+}
+
+/// A first-order state that is not Lagrangian (`state p1 = 1200 : p1' = EXPR`): a chamber
+/// pressure, a filter's output, a valve position.
+#[derive(Clone, Debug)]
+pub struct State {
+    /// Name as written (or an element name `p[2]`).
+    pub name: String,
+    /// Its symbol `p1`.
+    pub symbol: ExprId,
+    /// The symbol of its derivative `p1'` (outputs may use it; the energies, forces and other
+    /// derivatives may not).
+    pub deriv: ExprId,
+    /// Initial value (a constant expression in the parameters); `None` means 0.
+    pub init: Option<ExprId>,
+    /// The derivative: an expression in `t`, coordinates, velocities, accelerations `q''`
+    /// (known after the mass-matrix solve), states and parameters.
+    pub rate: ExprId,
     /// Where it was declared.
     pub span: Span,
 }
@@ -111,6 +136,52 @@ pub struct Output {
     pub span: Span,
 }
 
+/// A named input signal (`input u = EXPR`), kept so that a linearization can form
+/// `B = ∂f/∂u`. The model's expressions use its definition unless
+/// [`ElabOptions::symbolic_inputs`] asked for the symbol.
+#[derive(Clone, Debug)]
+pub struct Input {
+    /// Name as written (`u`, or an element name `u[2]`).
+    pub name: String,
+    /// Its symbol in the pool.
+    pub symbol: ExprId,
+    /// Its definition (a function of time, parameters, coordinates ...).
+    pub value: ExprId,
+    /// Where it was declared.
+    pub span: Span,
+}
+
+/// What the elements of a family are.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum FamilyKind {
+    /// Parameters (`param m[1..n]`, or a vector or matrix `param p = [1, 2, 3]`).
+    Param,
+    /// Coordinates (`coord th[1..n]`).
+    Coord,
+    /// Definitions (`let x[i in 1..n]`, or a vector or matrix `let r = [x, y, z]`).
+    Let,
+    /// Inputs (`input u[i in 1..6]`).
+    Input,
+    /// First-order states (`state p[i in 1..6] = ... : p[i]' = ...`).
+    State,
+}
+
+/// An indexed family after expansion: its elements are ordinary parameters, coordinates,
+/// definitions or inputs named `x[1]`, `K[1,2]`, ...
+#[derive(Clone, Debug)]
+pub struct Family {
+    /// The family's name.
+    pub name: String,
+    /// What its elements are.
+    pub kind: FamilyKind,
+    /// The index range of each dimension (inclusive), as elaborated.
+    pub ranges: Vec<(i64, i64)>,
+    /// Element names in row-major order.
+    pub elements: Vec<String>,
+    /// Where it was declared.
+    pub span: Span,
+}
+
 /// A checked model, ready for derivation.
 #[derive(Clone)]
 pub struct Model {
@@ -124,6 +195,9 @@ pub struct Model {
     pub params: Vec<Param>,
     /// Coordinates in declaration order.
     pub coords: Vec<Coord>,
+    /// First-order states in declaration order; the state vector of a run is
+    /// `[q, q', s]`.
+    pub states: Vec<State>,
     /// Named definitions, in order (name, expression in base symbols).
     pub lets: Vec<(String, ExprId)>,
     /// The energy statements.
@@ -136,6 +210,17 @@ pub struct Model {
     pub outputs: Vec<Output>,
     /// Where each energy statement (`"T"`, `"V"`, `"D"`, `"L"`, `"P"`) was written.
     pub energy_spans: Vec<(&'static str, Span)>,
+    /// Declared input signals, in order.
+    pub inputs: Vec<Input>,
+    /// Indexed families (and vector or matrix parameters and definitions), in order.
+    pub families: Vec<Family>,
+    /// Structural parameters: those whose value fixed a range or an index at elaboration,
+    /// with that value. Changing one needs a new elaboration ([`elaborate_with`]);
+    /// [`Model::values`] refuses an override that differs.
+    pub structural: Vec<(String, f64)>,
+    /// Whether the expressions use the inputs' symbols rather than their definitions
+    /// ([`ElabOptions::symbolic_inputs`]); a compiler substitutes the definitions.
+    pub symbolic_inputs: bool,
 }
 
 impl Model {
@@ -161,10 +246,11 @@ impl Model {
         }
     }
 
-    /// Names of the first-order state vector `[q1.., q1'..]`, for messages.
+    /// Names of the first-order state vector `[q1.., q1'.., s1..]`, for messages.
     pub fn state_names(&self) -> Vec<String> {
         let mut v: Vec<String> = self.coords.iter().map(|c| c.name.clone()).collect();
         v.extend(self.coords.iter().map(|c| format!("{}'", c.name)));
+        v.extend(self.states.iter().map(|s| s.name.clone()));
         v
     }
 }

@@ -14,6 +14,19 @@ pub struct Values {
     pub x0: Vec<f64>,
     /// Initial velocities.
     pub v0: Vec<f64>,
+    /// Initial values of the first-order states.
+    pub s0: Vec<f64>,
+}
+
+impl Values {
+    /// The initial state vector of a run, `[x0, v0, s0]`.
+    pub fn y0(&self) -> Vec<f64> {
+        let mut y = Vec::with_capacity(self.x0.len() + self.v0.len() + self.s0.len());
+        y.extend_from_slice(&self.x0);
+        y.extend_from_slice(&self.v0);
+        y.extend_from_slice(&self.s0);
+        y
+    }
 }
 
 /// The simulation settings of one run, with defaults filled in.
@@ -43,12 +56,23 @@ pub struct SimValues {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ValuesError {
     /// `--set NAME=...` names nothing settable.
-    #[error("`--set {name}`: the model has no parameter or coordinate `{name}`{}", hint.as_ref().map(|h| format!("; did you mean `{h}`?")).unwrap_or_default())]
+    #[error("`--set {name}`: the model has no parameter, coordinate or state `{name}`{}", hint.as_ref().map(|h| format!("; did you mean `{h}`?")).unwrap_or_default())]
     UnknownOverride {
         /// The name given.
         name: String,
         /// A close match.
         hint: Option<String>,
+    },
+    /// `--set` changes a structural parameter (one that fixed the size of a family or a
+    /// subscript) after elaboration; it must be given to [`crate::elaborate_with`] instead.
+    #[error("`--set {name}={value}`: `{name}` sets the size of the model (it was {was} when the model was built); it must be given before elaboration")]
+    Structural {
+        /// The parameter.
+        name: String,
+        /// The value asked for.
+        value: f64,
+        /// The value the model was elaborated with.
+        was: f64,
     },
     /// A value could not be computed (for example `sqrt(-1)`), or is not finite.
     #[error("the value of `{name}` is not a finite number ({value})")]
@@ -73,11 +97,26 @@ pub enum ValuesError {
 impl Model {
     /// Parameter and initial values, after applying `overrides` (name, value) in order.
     /// An override of a parameter also changes every later parameter computed from it.
+    /// A name may be an element (`m[2]`, `q[3]'`) or a whole family of parameters or
+    /// coordinates (`m`, `q'`: every element). A structural parameter may be "overridden"
+    /// only with the value it was elaborated with.
     pub fn values(&self, overrides: &[(String, f64)]) -> Result<Values, ValuesError> {
-        for (name, _) in overrides {
+        let expanded = self.expand_overrides(overrides);
+        let overrides = &expanded[..];
+        for (name, value) in overrides {
+            if let Some((_, was)) = self.structural.iter().find(|(n, _)| n == name) {
+                if was != value {
+                    return Err(ValuesError::Structural {
+                        name: name.clone(),
+                        value: *value,
+                        was: *was,
+                    });
+                }
+            }
             let base = name.strip_suffix('\'').unwrap_or(name);
             let known = self.params.iter().any(|p| &p.name == name)
-                || self.coords.iter().any(|c| c.name == base);
+                || self.coords.iter().any(|c| c.name == base)
+                || self.states.iter().any(|s| &s.name == name);
             if !known {
                 let names = self
                     .params
@@ -88,6 +127,7 @@ impl Model {
                             .iter()
                             .flat_map(|c| [c.name.clone(), format!("{}'", c.name)]),
                     )
+                    .chain(self.states.iter().map(|s| s.name.clone()))
                     .collect::<Vec<_>>();
                 let hint = ergon_syntax::suggest(name, names.iter().map(|s| s.as_str()))
                     .map(|s| s.to_string());
@@ -129,7 +169,40 @@ impl Model {
             x0.push(x);
             v0.push(v);
         }
-        Ok(Values { params, x0, v0 })
+        let mut s0 = Vec::with_capacity(self.states.len());
+        for s in &self.states {
+            s0.push(match (lookup(&s.name), s.init) {
+                (Some(v), _) => v,
+                (None, Some(e)) => self.constant(e, &params, &s.name, Some(s.span))?,
+                (None, None) => 0.0,
+            });
+        }
+        Ok(Values { params, x0, v0, s0 })
+    }
+
+    /// Overrides with family names (`m`, `q'`) replaced by one per element, in place.
+    fn expand_overrides(&self, overrides: &[(String, f64)]) -> Vec<(String, f64)> {
+        let mut out = Vec::with_capacity(overrides.len());
+        for (name, value) in overrides {
+            let (base, prime) = match name.strip_suffix('\'') {
+                Some(b) => (b, "'"),
+                None => (name.as_str(), ""),
+            };
+            let family = self.families.iter().find(|f| {
+                f.name == base
+                    && (f.kind == crate::FamilyKind::Coord
+                        || (prime.is_empty()
+                            && matches!(
+                                f.kind,
+                                crate::FamilyKind::Param | crate::FamilyKind::State
+                            )))
+            });
+            match family {
+                Some(f) => out.extend(f.elements.iter().map(|e| (format!("{e}{prime}"), *value))),
+                None => out.push((name.clone(), *value)),
+            }
+        }
+        out
     }
 
     /// Evaluate a constant expression in the given parameter values (a prefix of the

@@ -68,3 +68,43 @@ pub(crate) fn modern_factor(ratio: f64, q: u32) -> f64 {
     let expo = 1.0 / f64::from(q + 1);
     (SAFETY * ratio.powf(-expo)).clamp(FAC_MIN, FAC_MAX)
 }
+
+/// Bounds of one RODAS step-size change, hnew/h (rodas.f's defaults WORK(3), WORK(4)).
+const ROS_FAC_MIN: f64 = 0.2;
+const ROS_FAC_MAX: f64 = 6.0;
+
+/// Hairer's RODAS step-size rule with Gustafsson's predictive controller (HW II, §IV.8,
+/// (8.21)): after an accepted step it also predicts from the last two accepted steps and
+/// takes the smaller proposal, which stops the step size oscillating on stiff problems.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Predictive {
+    /// Size and (floored) error ratio of the last accepted step.
+    last: Option<(f64, f64)>,
+}
+
+impl Predictive {
+    /// hnew/h for a step of size h with error ratio `ratio` of an estimator of order q.
+    /// Updates the memory when the step is accepted (ratio <= 1).
+    pub(crate) fn factor(&mut self, ratio: f64, h: f64, q: u32) -> f64 {
+        let expo = 1.0 / f64::from(q + 1);
+        let clamp = |f: f64| {
+            if f.is_nan() {
+                ROS_FAC_MIN
+            } else {
+                f.clamp(ROS_FAC_MIN, ROS_FAC_MAX)
+            }
+        };
+        if ratio <= 0.0 {
+            return ROS_FAC_MAX;
+        }
+        let mut fac = clamp(SAFETY * ratio.powf(-expo));
+        if ratio <= 1.0 {
+            if let Some((h_acc, err_acc)) = self.last {
+                let gus = clamp((h / h_acc) * SAFETY * (err_acc / (ratio * ratio)).powf(expo));
+                fac = fac.min(gus);
+            }
+            self.last = Some((h, ratio.max(1e-2)));
+        }
+        fac
+    }
+}

@@ -1,14 +1,17 @@
-//! `integrate`: print-time landing, step control and switch handling around the RK engine.
+//! `integrate`: print-time landing, step control, switch handling and the `auto` change of
+//! method, around the step engines (explicit RK or RODAS4).
 
 mod switch;
 
-use crate::control::{dop853_ratio, max_ratio, modern_factor, rms_ratio, tolerances};
+use crate::control::{max_ratio, modern_factor, rms_ratio, tolerances, Predictive};
 use crate::error::IntegrationError;
-use crate::method::Control;
-use crate::rk::{eval_rhs, Hermite, RkEngine};
+use crate::method::{Control, Method};
+use crate::rk::{eval_rhs, Hermite};
+use crate::rosenbrock::Rodas;
 use crate::settings::{Flow, Settings, Stats};
-use crate::system::OdeSystem;
-use crate::tableau::ErrorEstimate;
+use crate::stepper::Stepper;
+use crate::stiffness::StiffnessTest;
+use crate::system::{OdeSystem, SystemError};
 
 /// A step within this fraction of the remaining distance is stretched to land exactly,
 /// so rounding never leaves a sliver step before a print time.
@@ -38,21 +41,25 @@ pub fn integrate(
             index,
         });
     }
-    let tab = s
-        .method
-        .tableau()
+    let stepper = Stepper::for_method(s.method, n)
         .ok_or_else(|| IntegrationError::InvalidSettings("unknown method".into()))?;
-    let control = if s.fixed_step.is_some() || tab.error == ErrorEstimate::None {
+    let control = if s.fixed_step.is_some() || !stepper.has_error_estimate() {
         Control::Fixed
     } else {
         s.method.control()
     };
+    // Stiffness is only looked for when the run may leave the explicit method.
+    let stiffness =
+        (s.method == Method::Auto && control == Control::Modern).then(StiffnessTest::default);
     let ng = sys.n_guards();
     let mut run = Run {
         sys,
         s,
         control,
-        rk: RkEngine::new(tab, n),
+        stepper,
+        evals_done: 0,
+        predictive: Predictive::default(),
+        stiffness,
         t: s.t0,
         y: y0.to_vec(),
         k1_valid: false,
@@ -66,6 +73,7 @@ pub fn integrate(
         stats: Stats::default(),
         last_switch: f64::NEG_INFINITY,
         small_switches: 0,
+        stopped: false,
     };
     run.go(observer)
 }
@@ -106,10 +114,15 @@ struct Run<'a> {
     sys: &'a mut dyn OdeSystem,
     s: &'a Settings,
     control: Control,
-    rk: RkEngine,
+    stepper: Stepper,
+    /// Evaluations of an engine the run has left (`auto` after its switch).
+    evals_done: u64,
+    predictive: Predictive,
+    /// Hairer's test, while `auto` still runs explicitly.
+    stiffness: Option<StiffnessTest>,
     t: f64,
     y: Vec<f64>,
-    /// Whether the engine's first stage holds f(t, y).
+    /// Whether the engine is prepared at (t, y): f(t, y), and the Jacobian for Rosenbrock.
     k1_valid: bool,
     /// The controller's step proposal, kept apart from the clipped step actually taken.
     h_prop: f64,
@@ -122,6 +135,8 @@ struct Run<'a> {
     stats: Stats,
     last_switch: f64,
     small_switches: u32,
+    /// An event ended the run at `t`.
+    stopped: bool,
 }
 
 impl Run<'_> {
@@ -144,10 +159,14 @@ impl Run<'_> {
         self.h_prop = self.initial_step()?;
         loop {
             let target = sched.current();
-            while self.t < target {
+            while self.t < target && !self.stopped {
                 self.attempt(target)?;
             }
             if observer(self.t, &self.y) == Flow::Stop {
+                break;
+            }
+            if self.stopped {
+                self.stats.stopped_at = Some(self.t);
                 break;
             }
             sched.advance();
@@ -155,7 +174,13 @@ impl Run<'_> {
                 break;
             }
         }
-        self.stats.rhs_evals = self.rk.evals;
+        self.stats.rhs_evals = self.evals_done + self.stepper.evals();
+        if let Some(ros) = self.stepper.rosenbrock() {
+            self.stats.jacobian_evals = ros.jacobian_evals;
+            self.stats.lu_factorizations = ros.factorizations();
+            self.stats.jacobian_fd = ros.jacobian_fd;
+            self.stats.time_derivative_fd = ros.time_derivative_fd;
+        }
         Ok(self.stats)
     }
 
@@ -170,7 +195,7 @@ impl Run<'_> {
 
     fn ensure_k1(&mut self) -> Result<(), IntegrationError> {
         if !self.k1_valid {
-            self.rk.eval_k1(self.sys, self.t, &self.y)?;
+            self.stepper.prepare(self.sys, self.t, &self.y)?;
             self.k1_valid = true;
         }
         Ok(())
@@ -201,7 +226,7 @@ impl Run<'_> {
         Ok(match self.control {
             Control::Fixed => s.fixed_step.unwrap_or(s.print_interval / 10.0),
             Control::HalveDouble { .. } => self.h_cap(),
-            Control::Modern => self.hairer_initial_step()?,
+            Control::Modern | Control::Predictive => self.hairer_initial_step()?,
         })
     }
 
@@ -213,7 +238,7 @@ impl Run<'_> {
         let n = self.y.len();
         tolerances(s.norm, s.rtol, s.atol, &self.y, &self.y, &mut self.tol);
         let rms = |v: &[f64], tol: &[f64]| rms_ratio(v, tol);
-        let f0 = self.rk.k1().to_vec();
+        let f0 = self.stepper.f0().to_vec();
         let d0 = rms(&self.y, &self.tol);
         let d1 = rms(&f0, &self.tol);
         let cap = self.h_cap();
@@ -225,10 +250,16 @@ impl Run<'_> {
         h0 = h0.min(cap);
         let y1: Vec<f64> = (0..n).map(|i| self.y[i] + h0 * f0[i]).collect();
         let mut f1 = vec![0.0; n];
-        eval_rhs(self.sys, &mut self.rk.evals, self.t + h0, &y1, &mut f1)?;
+        eval_rhs(
+            self.sys,
+            self.stepper.evals_mut(),
+            self.t + h0,
+            &y1,
+            &mut f1,
+        )?;
         let diff: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / h0).collect();
         let d2 = rms(&diff, &self.tol);
-        let q1 = f64::from(self.rk.tab.error_order + 1);
+        let q1 = f64::from(self.stepper.error_order() + 1);
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
@@ -261,7 +292,7 @@ impl Run<'_> {
         }
         let clipped = h < self.h_prop;
         self.ensure_k1()?;
-        self.rk.step(self.sys, self.t, &self.y, h)?;
+        self.stepper.step(self.sys, self.t, &self.y, h)?;
         if !self.accept_or_reject(h, clipped)? {
             return Ok(());
         }
@@ -270,38 +301,65 @@ impl Run<'_> {
         if !self.g_cur.is_empty() && self.check_switch(t_end)? {
             return Ok(());
         }
+        // Read before `advance` overwrites the first stage.
+        let stiff = match (self.stiffness.as_mut(), self.stepper.explicit()) {
+            (Some(test), Some(rk)) => test.observe(rk, h),
+            _ => false,
+        };
         self.t = t_end;
-        std::mem::swap(&mut self.y, &mut self.rk.y_new);
+        std::mem::swap(&mut self.y, self.stepper.y_new_mut());
         std::mem::swap(&mut self.g_cur, &mut self.g_new);
-        if self.rk.tab.fsal {
-            self.rk.fsal_advance();
-        } else {
-            self.k1_valid = false;
+        self.k1_valid = self.stepper.advance();
+        if stiff {
+            self.switch_to_stiff();
         }
         Ok(())
+    }
+
+    /// `auto`: continues the run with RODAS4 from the current point. The explicit step-size
+    /// proposal is kept as the first stiff step; it was held down by stability, so the
+    /// controller grows it from there.
+    fn switch_to_stiff(&mut self) {
+        let n = self.y.len();
+        self.evals_done += self.stepper.evals();
+        self.stepper = Stepper::Rosenbrock(Box::new(Rodas::new(n)));
+        self.control = Control::Predictive;
+        self.stiffness = None;
+        self.k1_valid = false;
+        self.rejected_last = false;
+        self.stats.stiff_switch_at = Some(self.t);
     }
 
     /// Applies the step-size rule to the step just taken; true when it is accepted.
     fn accept_or_reject(&mut self, h: f64, clipped: bool) -> Result<bool, IntegrationError> {
         let s = self.s;
         match self.control {
+            // An adaptive run rejects such a step through its infinite error; a fixed step
+            // has no other size to try.
+            Control::Fixed if self.stepper.singular() => Err(IntegrationError::system(
+                self.t,
+                &self.y,
+                SystemError::new(format!(
+                    "the stiff method's matrix I/(h*gamma) - J is singular for step {h:e}"
+                )),
+            )),
             Control::Fixed => Ok(true),
-            Control::Modern => {
+            Control::Modern | Control::Predictive => {
                 tolerances(
                     s.norm,
                     s.rtol,
                     s.atol,
                     &self.y,
-                    &self.rk.y_new,
+                    self.stepper.y_new(),
                     &mut self.tol,
                 );
-                let ratio = match self.rk.tab.error {
-                    ErrorEstimate::Dop853 { .. } => {
-                        dop853_ratio(&self.rk.err, &self.rk.err3, &self.tol)
-                    }
-                    _ => rms_ratio(&self.rk.err, &self.tol),
+                let ratio = self.stepper.error_ratio(&self.tol);
+                let q = self.stepper.error_order();
+                let fac = if self.control == Control::Predictive {
+                    self.predictive.factor(ratio, h, q)
+                } else {
+                    modern_factor(ratio, q)
                 };
-                let fac = modern_factor(ratio, self.rk.tab.error_order);
                 if ratio <= 1.0 {
                     let fac = if self.rejected_last {
                         fac.min(1.0)
@@ -341,10 +399,10 @@ impl Run<'_> {
                     s.rtol,
                     s.atol,
                     &self.y,
-                    &self.rk.y_new,
+                    self.stepper.y_new(),
                     &mut self.tol,
                 );
-                let ratio = max_ratio(&self.rk.err, &self.tol);
+                let ratio = max_ratio(self.stepper.err(), &self.tol);
                 let floor = self.leans_floor();
                 if ratio > 1.0 {
                     if let Some(fl) = floor {

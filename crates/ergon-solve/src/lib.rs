@@ -1,15 +1,19 @@
-//! Numerics of Ergon: explicit Runge–Kutta integration of a first-order system with print-time
-//! landing, error control and location of mode switches, plus the per-evaluation solve of the
-//! mass-matrix system M·q'' = f. The crate works only on the [`OdeSystem`] trait and plain
-//! slices: it must not depend on the model language, the symbolic layer, the compiled tape or
-//! any output code, so that integrators can be tested on hand-written systems and reused by
-//! any front end. The diffsol crate was evaluated (research/crates.md §1) and will provide the
-//! stiff BDF method later; the explicit RK engine and the LEANS III methods are written here
-//! by hand because no crate offers Merson's and England's formulas with the 1973 halve/double
-//! step rules, print-time landing and frozen-mode switch location together. DOP853 is
-//! Hairer's, with his 5th- and 3rd-order error estimators. The mass-matrix solve uses
-//! nalgebra's Cholesky and LU (fast at these sizes, research/crates.md §4) with a hand-written
-//! Hager condition estimate, which nalgebra lacks.
+//! Numerics of Ergon: explicit Runge–Kutta and stiff (RODAS4 Rosenbrock) integration of a
+//! first-order system with print-time landing, error control, location of mode switches and
+//! automatic stiffness switching, plus the per-evaluation solve of the mass-matrix system
+//! M·q'' = f. The crate works only on the [`OdeSystem`] trait and plain slices: it must not
+//! depend on the model language, the symbolic layer, the compiled tape or any output code, so
+//! that integrators can be tested on hand-written systems and reused by any front end. The
+//! integrators are written here by hand because no crate offers Merson's and England's
+//! formulas with the 1973 halve/double step rules, print-time landing and frozen-mode switch
+//! location together; DOP853 is Hairer's, with his 5th- and 3rd-order error estimators. The
+//! stiff method is ours too rather than diffsol's (research/crates.md §1): our systems solve a
+//! configuration-dependent mass matrix inside the right-hand side, which no crate accepts, and
+//! the switches of frozen discontinuities must be located by this crate's driver on true
+//! steps of the running method, so the stiff method has to be a step engine of that driver;
+//! RODAS4 needs only a Jacobian and one LU per step (no Newton iteration). The linear algebra
+//! is nalgebra's Cholesky and LU (fast at these sizes, research/crates.md §4) with a
+//! hand-written Hager condition estimate, which nalgebra lacks.
 
 mod control;
 mod dop853;
@@ -18,7 +22,11 @@ mod error;
 mod mass;
 mod method;
 mod rk;
+mod rosenbrock;
 mod settings;
+mod stage_matrix;
+mod stepper;
+mod stiffness;
 mod switching;
 mod system;
 mod tableau;

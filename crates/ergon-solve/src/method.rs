@@ -16,6 +16,12 @@ pub enum Method {
     Dop853,
     /// A LEANS III deck method by its number, 1..=7, with the 1973 halve/double rule.
     Leans(u8),
+    /// RODAS4, the stiff method: Rosenbrock 4(3), L-stable, with the model's Jacobian
+    /// (`rodas`, also `rodas4` and `stiff`).
+    Rodas,
+    /// Dormand–Prince 5(4) until Hairer's stiffness test fires, then RODAS4 for the rest of
+    /// the run (`auto`); the switch time is in [`Stats::stiff_switch_at`](crate::Stats).
+    Auto,
 }
 
 /// How the step size of a method is chosen.
@@ -25,6 +31,8 @@ pub(crate) enum Control {
     Fixed,
     /// Hairer's controller.
     Modern,
+    /// Hairer's RODAS controller with Gustafsson's predictive step (for Rosenbrock steps).
+    Predictive,
     /// Halve when any error exceeds its tolerance; double when every error is at most
     /// `double_below` times its tolerance.
     HalveDouble { double_below: f64 },
@@ -42,8 +50,8 @@ const LEANS_NAMES: [&str; 7] = [
 ];
 
 impl Method {
-    /// Parses a method name: `euler`, `rk4`, `dopri5`, `dop853`, `leans1` ... `leans7`
-    /// (ASCII case is ignored).
+    /// Parses a method name: `euler`, `rk4`, `dopri5`, `dop853`, `leans1` ... `leans7`,
+    /// `rodas` (aliases `rodas4`, `stiff`) and `auto` (ASCII case is ignored).
     pub fn from_name(s: &str) -> Option<Method> {
         let s = s.to_ascii_lowercase();
         match s.as_str() {
@@ -51,6 +59,8 @@ impl Method {
             "rk4" => Some(Method::Rk4),
             "dopri5" => Some(Method::Dopri5),
             "dop853" => Some(Method::Dop853),
+            "rodas" | "rodas4" | "stiff" => Some(Method::Rodas),
+            "auto" => Some(Method::Auto),
             _ => {
                 let n: u8 = s.strip_prefix("leans")?.parse().ok()?;
                 (1..=7).contains(&n).then_some(Method::Leans(n))
@@ -66,6 +76,8 @@ impl Method {
             Method::Dopri5 => "dopri5".into(),
             Method::Dop853 => "dop853".into(),
             Method::Leans(n) => format!("leans{n}"),
+            Method::Rodas => "rodas".into(),
+            Method::Auto => "auto".into(),
         }
     }
 
@@ -90,7 +102,8 @@ impl Method {
         ))
     }
 
-    /// The Butcher tableau this method runs, or `None` for a LEANS number outside 1..=7.
+    /// The Butcher tableau this method runs; `None` for a LEANS number outside 1..=7 and for
+    /// the methods that are not (only) an explicit tableau, `rodas` and `auto`.
     pub fn tableau(&self) -> Option<&'static Tableau> {
         Some(match self {
             Method::Euler => &EULER,
@@ -100,15 +113,21 @@ impl Method {
             Method::Leans(1..=4) => &MERSON,
             Method::Leans(5) | Method::Leans(6) => &ENGLAND_ONE_STEP,
             Method::Leans(7) => &ENGLAND_TWO_STEP,
-            Method::Leans(_) => return None,
+            Method::Leans(_) | Method::Rodas | Method::Auto => return None,
         })
     }
 
-    /// The step-size rule, before `fixed_step` overrides it.
+    /// Whether the method names a run that exists (a LEANS number outside 1..=7 does not).
+    pub fn is_known(&self) -> bool {
+        !matches!(self, Method::Leans(n) if !(1..=7).contains(n))
+    }
+
+    /// The step-size rule, before `fixed_step` overrides it (`auto` starts explicit).
     pub(crate) fn control(&self) -> Control {
         match self {
             Method::Euler | Method::Rk4 => Control::Fixed,
-            Method::Dopri5 | Method::Dop853 => Control::Modern,
+            Method::Dopri5 | Method::Dop853 | Method::Auto => Control::Modern,
+            Method::Rodas => Control::Predictive,
             // Merson's ε/64 and England's 2 % are from LEANS.md.
             Method::Leans(1..=4) => Control::HalveDouble {
                 double_below: 1.0 / 64.0,

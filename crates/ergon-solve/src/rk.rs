@@ -61,6 +61,11 @@ impl RkEngine {
         &self.k[..self.n]
     }
 
+    /// Stage derivative k_i of the last step (read by the stiffness test).
+    pub fn stage(&self, i: usize) -> &[f64] {
+        &self.k[i * self.n..(i + 1) * self.n]
+    }
+
     /// The last stage; for an FSAL tableau this is f(t + h, y_new).
     pub fn k_last(&self) -> &[f64] {
         &self.k[(self.tab.stages() - 1) * self.n..]

@@ -91,7 +91,7 @@ impl Settings {
                 self.print_interval
             ));
         }
-        if self.method.tableau().is_none() {
+        if !self.method.is_known() {
             return bad(format!(
                 "unknown method {}: LEANS methods are numbered 1 to 7",
                 self.method.name()
@@ -133,7 +133,7 @@ impl Settings {
 }
 
 /// Work done by a run.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Stats {
     /// Right-hand-side evaluations.
     pub rhs_evals: u64,
@@ -145,6 +145,22 @@ pub struct Stats {
     pub switches: u64,
     /// LEANS steps accepted at the smallest step although the error rule asked for less.
     pub forced_min_steps: u64,
+    /// Jacobian evaluations of the stiff method (exact or by differences).
+    pub jacobian_evals: u64,
+    /// LU factorizations of the stiff method's iteration matrix (I/(hγ) − J).
+    pub lu_factorizations: u64,
+    /// The system gave no Jacobian, so the stiff method used forward differences (each one
+    /// costs `dim` right-hand sides, counted in `rhs_evals`). A notice for the user.
+    pub jacobian_fd: bool,
+    /// The system gave no ∂f/∂t, so the stiff method took a forward difference in t (one
+    /// right-hand side per Jacobian, counted in `rhs_evals`).
+    pub time_derivative_fd: bool,
+    /// For `method = auto`: the time at which stiffness was detected and the run switched
+    /// from Dormand–Prince to RODAS4; `None` when it stayed explicit.
+    pub stiff_switch_at: Option<f64>,
+    /// The time at which an event of the system ended the run
+    /// ([`OdeSystem::after_switch`](crate::OdeSystem::after_switch) returned `Flow::Stop`).
+    pub stopped_at: Option<f64>,
 }
 
 /// The observer's answer: keep going or stop the run early.

@@ -42,9 +42,40 @@ pub trait OdeSystem {
         Ok(())
     }
 
+    /// The Jacobian ∂f/∂y at (t, y) for the current (frozen) modes, row-major
+    /// (`jac[i * dim + j]` = ∂f_i/∂y_j). Returns `Ok(false)` when the system has none; the
+    /// stiff method then forms it by forward differences and says so in
+    /// [`Stats::jacobian_fd`](crate::Stats::jacobian_fd).
+    fn jacobian(&mut self, _t: f64, _y: &[f64], _jac: &mut [f64]) -> Result<bool, SystemError> {
+        Ok(false)
+    }
+
+    /// The partial derivative ∂f/∂t at (t, y) for the current modes (zero for an autonomous
+    /// system). Returns `Ok(false)` when the system does not provide it; the stiff method then
+    /// takes one forward difference in t per Jacobian and says so in
+    /// [`Stats::time_derivative_fd`](crate::Stats::time_derivative_fd).
+    fn time_derivative(
+        &mut self,
+        _t: f64,
+        _y: &[f64],
+        _dfdt: &mut [f64],
+    ) -> Result<bool, SystemError> {
+        Ok(false)
+    }
+
     /// Re-derive the discrete modes from the state; afterwards every guard is >= 0.
     /// Called at the initial point and right after each located switch.
     fn update_modes(&mut self, _t: f64, _y: &[f64]) -> Result<(), SystemError> {
         Ok(())
+    }
+
+    /// Called right after each located switch, once [`update_modes`](Self::update_modes)
+    /// has run: the place for events. The system may change the state (a reset such as
+    /// `when x < 0: set x' = -e*x'`; its modes are re-derived afterwards) or end the run
+    /// with [`Flow::Stop`](crate::Flow::Stop) (`when x > xmax: stop "..."`), in which case
+    /// the observer sees the state at the switch time as the last row and
+    /// [`Stats::stopped_at`](crate::Stats::stopped_at) is set.
+    fn after_switch(&mut self, _t: f64, _y: &mut [f64]) -> Result<crate::Flow, SystemError> {
+        Ok(crate::Flow::Continue)
     }
 }

@@ -118,8 +118,26 @@ pub enum ExprKind {
         /// The subscripts.
         indices: Vec<Expr>,
     },
-    /// `[a, b, c]`; reserved for vectors.
+    /// `[a, b, c]`: a vector, or a matrix when the items are vectors.
     Vector(Vec<Expr>),
+    /// `x[i]'`: time derivatives of an indexed element (`arg` is an [`ExprKind::Index`]).
+    /// A plain name with primes stays an [`ExprKind::Name`].
+    Deriv {
+        /// The differentiated expression.
+        arg: Box<Expr>,
+        /// Number of primes (at least 1).
+        primes: u8,
+    },
+    /// `body for i in a..b, j in c..d`: a comprehension, written as the only argument of
+    /// `sum(...)` / `prod(...)` or as the only item of `[...]`.
+    For {
+        /// The expression repeated for every value of the loop variables.
+        body: Box<Expr>,
+        /// The loops, outermost first; each has a variable.
+        loops: Vec<IndexRange>,
+    },
+    /// A string literal in an expression: the sequence of `rot("zyx", a, b, c)`.
+    Str(String),
     /// A prefix operator applied to `arg`.
     Unary {
         /// The operator.
@@ -161,6 +179,46 @@ pub struct Expr {
     pub kind: ExprKind,
     /// Where it is, parentheses around it excluded.
     pub span: Span,
+}
+
+/// `a..b` or `i in a..b`: an integer range (both ends included), with its loop variable
+/// when one is written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IndexRange {
+    /// The variable bound to each value of the range (`i` in `i in 1..n`).
+    pub var: Option<Ident>,
+    /// First value (an integer constant expression).
+    pub start: Expr,
+    /// Last value, included.
+    pub end: Expr,
+    /// The whole range, variable included.
+    pub span: Span,
+}
+
+/// `NAME[i in 1..n, 1..3]`: the name and index ranges of a family declaration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FamilyHead {
+    /// The family's name.
+    pub name: Ident,
+    /// One range per index (empty for a scalar `input`).
+    pub ranges: Vec<IndexRange>,
+    /// The name and its brackets.
+    pub span: Span,
+}
+
+/// One `output` item repeated over loops, or named by an indexed name:
+/// `output p[i] = x[i]^2 for i in 1..n`, `output th[i]' for i in 1..n`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputLoop {
+    /// `p` and its subscripts `[i]` for `p[i] = EXPR`; `None` for a bare item, whose
+    /// columns are named after the elements it denotes (`th[1]'`, `th[2]'`, ...).
+    pub name: Option<(Ident, Vec<Expr>)>,
+    /// Where the name (or the bare item) is written.
+    pub name_span: Span,
+    /// The value.
+    pub expr: Expr,
+    /// The trailing `for` loops (may be empty).
+    pub loops: Vec<IndexRange>,
 }
 
 /// Which energy-like quantity an energy statement defines.
@@ -246,6 +304,23 @@ pub struct OutputItem {
     pub expr: Expr,
 }
 
+/// One `NAME = VALUE : NAME' = EXPR` of a `state` statement: a first-order state with its
+/// initial value and its derivative equation. A family (`p[i in 1..6] = 1200 : p[i]' = ...`)
+/// names its index variables on both sides.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateItem {
+    /// Name and ranges (no ranges for a scalar state).
+    pub head: FamilyHead,
+    /// The initial value (a constant expression, in the index variables for a family);
+    /// `None` when it is not written (the state starts at 0).
+    pub init: Option<Expr>,
+    /// The left-hand side of the derivative equation as written (`p1'`, `p[i]'`).
+    pub lhs: Span,
+    /// The derivative: an expression in coordinates, velocities, accelerations, states,
+    /// inputs, definitions and `t`.
+    pub deriv: Expr,
+}
+
 /// The shape of a statement.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StmtKind {
@@ -280,6 +355,57 @@ pub enum StmtKind {
     Sim(Vec<Setting>),
     /// `output item, ...`.
     Output(Vec<OutputItem>),
+    /// `param m[1..n] = 1 [kg]`, `param K[1..2, 1..3] = [[...], [...]]`,
+    /// `param m[i in 1..n] = 1 + i/10`: a family of parameters. A `param` statement that
+    /// mixes scalars and families is split into consecutive statements, in order.
+    ParamFamily {
+        /// Name and ranges.
+        head: FamilyHead,
+        /// A scalar (every element), a nested literal of the family's shape, or an
+        /// expression in the range variables.
+        value: Expr,
+        /// The unit text and the span of the `[...]`.
+        unit: Option<(String, Span)>,
+    },
+    /// `coord th[1..n] = 0.2`, `coord th[1..n]' = 0`: initial values of a family of
+    /// coordinates (the first item with no prime declares it).
+    CoordFamily {
+        /// Name and ranges.
+        head: FamilyHead,
+        /// 0 for positions, 1 for velocities.
+        primes: u8,
+        /// The initial values as for [`StmtKind::ParamFamily`]; `None` means 0.
+        value: Option<Expr>,
+    },
+    /// `let x[i in 1..n] = EXPR`: a family of definitions.
+    LetFamily {
+        /// Name and ranges.
+        head: FamilyHead,
+        /// The definition of each element, in the range variables.
+        value: Expr,
+    },
+    /// `input u = EXPR` (or `input u[i in 1..6] = EXPR`): a named input signal.
+    Input {
+        /// Name and ranges (no ranges for a scalar input).
+        head: FamilyHead,
+        /// Its definition, a function of time (and anything a `let` may use).
+        value: Expr,
+    },
+    /// `F(th[i]) = EXPR for i in 1..n`, `F(th[2]) = EXPR`: forces on elements of a
+    /// coordinate family.
+    IndexedForce {
+        /// The element the force acts on (an [`ExprKind::Index`]).
+        target: Expr,
+        /// The right-hand side.
+        value: Expr,
+        /// The trailing `for` loops (may be empty).
+        loops: Vec<IndexRange>,
+    },
+    /// An `output` item with loops or an indexed name (see [`OutputLoop`]). An `output`
+    /// statement that has such items is split into consecutive statements, in order.
+    OutputFor(OutputLoop),
+    /// `state p1 = 1200 : p1' = EXPR, ...`: first-order states with their derivatives.
+    State(Vec<StateItem>),
 }
 
 /// A statement with its spans.

@@ -26,8 +26,8 @@ mod render;
 mod span;
 
 pub use ast::{
-    BinOp, CoordItem, EnergyKind, Expr, ExprKind, Ident, Module, OutputItem, ParamItem, Setting,
-    Stmt, StmtKind, UnaryOp,
+    BinOp, CoordItem, EnergyKind, Expr, ExprKind, FamilyHead, Ident, IndexRange, Module,
+    OutputItem, OutputLoop, ParamItem, Setting, StateItem, Stmt, StmtKind, UnaryOp,
 };
 pub use diagnostic::{suggest, Diagnostic, Label, Severity};
 pub use render::render;

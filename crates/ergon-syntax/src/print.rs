@@ -3,12 +3,13 @@
 
 use std::fmt::{self, Display, Formatter, Write};
 
-use crate::ast::{Expr, ExprKind};
+use crate::ast::{Expr, ExprKind, IndexRange};
 
 impl Expr {
     /// A fully parenthesized prefix form: `-x^2` is `(- (^ x 2))`, `f(a, b)` is
-    /// `(f a b)`, `if c then a else b` is `(if c a b)`, `x[i]` is `(index x i)` and
-    /// `[a, b]` is `(vec a b)`. Spans are left out, so two parses of differently spaced
+    /// `(f a b)`, `if c then a else b` is `(if c a b)`, `x[i]` is `(index x i)`,
+    /// `x[i]'` is `(' (index x i))`, `[a, b]` is `(vec a b)` and `e for i in 1..n` is
+    /// `(for e (in i 1 n))`. Spans are left out, so two parses of differently spaced
     /// text compare equal.
     pub fn sexpr(&self) -> String {
         let mut out = String::new();
@@ -35,6 +36,24 @@ fn write_sexpr(e: &Expr, out: &mut String) -> fmt::Result {
             out.push_str("(vec");
             write_args(items, out)?;
         }
+        ExprKind::Deriv { arg, primes } => {
+            out.push('(');
+            for _ in 0..*primes {
+                out.push('\'');
+            }
+            out.push(' ');
+            write_sexpr(arg, out)?;
+            out.push(')');
+        }
+        ExprKind::For { body, loops } => {
+            out.push_str("(for ");
+            write_sexpr(body, out)?;
+            for r in loops {
+                write_range(r, out)?;
+            }
+            out.push(')');
+        }
+        ExprKind::Str(text) => write!(out, "{text:?}")?,
         ExprKind::Unary { op, arg } => {
             write!(out, "({} ", op.symbol())?;
             write_sexpr(arg, out)?;
@@ -68,6 +87,28 @@ fn write_sexpr(e: &Expr, out: &mut String) -> fmt::Result {
     Ok(())
 }
 
+/// ` (in i a b)` for `i in a..b`, ` (.. a b)` for `a..b`.
+fn write_range(r: &IndexRange, out: &mut String) -> fmt::Result {
+    match &r.var {
+        Some(v) => write!(out, " (in {} ", v.name)?,
+        None => out.push_str(" (.. "),
+    }
+    write_sexpr(&r.start, out)?;
+    out.push(' ');
+    write_sexpr(&r.end, out)?;
+    out.push(')');
+    Ok(())
+}
+
+impl IndexRange {
+    /// The prefix form used by [`Expr::sexpr`]: `(in i 1 n)` or `(.. 1 n)`.
+    pub fn sexpr(&self) -> String {
+        let mut out = String::new();
+        let _ = write_range(self, &mut out);
+        out.trim_start().to_string()
+    }
+}
+
 fn write_args(args: &[Expr], out: &mut String) -> fmt::Result {
     for a in args {
         out.push(' ');
@@ -99,6 +140,34 @@ impl Display for Expr {
                 f.write_char('[')?;
                 comma_list(f, items)?;
                 f.write_char(']')
+            }
+            ExprKind::Deriv { arg, primes } => {
+                write!(f, "{arg}")?;
+                for _ in 0..*primes {
+                    f.write_char('\'')?;
+                }
+                Ok(())
+            }
+            ExprKind::For { body, loops } => {
+                write!(f, "{body}")?;
+                for (i, r) in loops.iter().enumerate() {
+                    f.write_str(if i == 0 { " for " } else { ", " })?;
+                    if let Some(v) = &r.var {
+                        write!(f, "{} in ", v.name)?;
+                    }
+                    write!(f, "{}..{}", r.start, r.end)?;
+                }
+                Ok(())
+            }
+            ExprKind::Str(text) => {
+                f.write_char('"')?;
+                for c in text.chars() {
+                    if c == '"' || c == '\\' {
+                        f.write_char('\\')?;
+                    }
+                    f.write_char(c)?;
+                }
+                f.write_char('"')
             }
             ExprKind::Unary { op, arg } => match op {
                 crate::ast::UnaryOp::Not => write!(f, "(not {arg})"),

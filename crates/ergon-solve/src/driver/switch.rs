@@ -3,6 +3,7 @@
 use super::Run;
 use crate::error::IntegrationError;
 use crate::rk::eval_rhs;
+use crate::settings::Flow;
 use crate::switching::locate;
 
 /// Switches that advance time by less than this fraction of the run count as chattering.
@@ -15,8 +16,8 @@ impl Run<'_> {
     /// Returns true when a switch was made (the state is then already committed).
     pub(super) fn check_switch(&mut self, t_end: f64) -> Result<bool, IntegrationError> {
         self.sys
-            .guards(t_end, &self.rk.y_new, &mut self.g_new)
-            .map_err(|e| IntegrationError::system(t_end, &self.rk.y_new, e))?;
+            .guards(t_end, self.stepper.y_new(), &mut self.g_new)
+            .map_err(|e| IntegrationError::system(t_end, self.stepper.y_new(), e))?;
         let crossed = self
             .g_cur
             .iter()
@@ -28,31 +29,42 @@ impl Run<'_> {
         let (t0, h) = (self.t, t_end - self.t);
         let tol = (1e-12 * t0.abs().max(1.0)).max(1e-9 * h);
 
-        // Phase 1: on the cubic Hermite interpolant, which costs no right-hand side.
-        self.herm.t0 = t0;
-        self.herm.h = h;
-        self.herm.y0.copy_from_slice(&self.y);
-        self.herm.f0.copy_from_slice(self.rk.k1());
-        self.herm.y1.copy_from_slice(&self.rk.y_new);
-        if self.rk.tab.fsal {
-            self.herm.f1.copy_from_slice(self.rk.k_last());
-        } else {
-            eval_rhs(
-                self.sys,
-                &mut self.rk.evals,
-                t_end,
-                &self.rk.y_new,
-                &mut self.herm.f1,
-            )?;
+        // Phase 1: on an interpolant of the step: RODAS4's own dense output, or the cubic
+        // Hermite one of an explicit step (free for FSAL tableaux).
+        let stiff = self.stepper.rosenbrock().is_some();
+        if !stiff {
+            self.herm.t0 = t0;
+            self.herm.h = h;
+            self.herm.y0.copy_from_slice(&self.y);
+            self.herm.f0.copy_from_slice(self.stepper.f0());
+            self.herm.y1.copy_from_slice(self.stepper.y_new());
+            if let Some(f1) = self.stepper.fsal_derivative() {
+                self.herm.f1.copy_from_slice(f1);
+            } else {
+                let stepper = &mut self.stepper;
+                let y_new = stepper.y_new().to_vec();
+                eval_rhs(
+                    self.sys,
+                    stepper.evals_mut(),
+                    t_end,
+                    &y_new,
+                    &mut self.herm.f1,
+                )?;
+            }
         }
         let mut ga = self.g_cur.clone();
         let mut gb = self.g_new.clone();
         let mut ybuf = vec![0.0; self.y.len()];
         let herm = &self.herm;
+        let dense = self.stepper.rosenbrock();
+        let y_start = &self.y;
         let sys = &mut *self.sys;
         let rough = locate(
             |t, g| {
-                herm.eval(t, &mut ybuf);
+                match dense {
+                    Some(ros) => ros.dense(t, y_start, &mut ybuf),
+                    None => herm.eval(t, &mut ybuf),
+                }
                 sys.guards(t, &ybuf, g)
                     .map_err(|e| IntegrationError::system(t, &ybuf, e))
             },
@@ -69,13 +81,13 @@ impl Run<'_> {
         // Phase 2: on true RK steps from t0, so the switch point is a genuine RK solution.
         ga.copy_from_slice(&self.g_cur);
         gb.copy_from_slice(&self.g_new);
-        let rk = &mut self.rk;
+        let stepper = &mut self.stepper;
         let y0 = &self.y;
         let exact = locate(
             |t, g| {
-                rk.step(sys, t0, y0, t - t0)?;
-                sys.guards(t, &rk.y_new, g)
-                    .map_err(|e| IntegrationError::system(t, &rk.y_new, e))
+                stepper.step(sys, t0, y0, t - t0)?;
+                sys.guards(t, stepper.y_new(), g)
+                    .map_err(|e| IntegrationError::system(t, stepper.y_new(), e))
             },
             t0,
             t_end,
@@ -89,13 +101,33 @@ impl Run<'_> {
             return Ok(false);
         };
         // Phase 2 overwrote the engine's output; retake the step to the bracket's right end.
-        self.rk.step(self.sys, t0, &self.y, cross.tb - t0)?;
+        self.stepper.step(self.sys, t0, &self.y, cross.tb - t0)?;
         self.t = cross.tb;
-        std::mem::swap(&mut self.y, &mut self.rk.y_new);
+        std::mem::swap(&mut self.y, self.stepper.y_new_mut());
         self.k1_valid = false;
         self.sys
             .update_modes(self.t, &self.y)
             .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
+        let before = self.y.clone();
+        let flow = self
+            .sys
+            .after_switch(self.t, &mut self.y)
+            .map_err(|e| IntegrationError::system(self.t, &before, e))?;
+        if flow == Flow::Stop {
+            self.stopped = true;
+        } else if self.y != before {
+            // A reset moved the state: the modes follow the new state.
+            if let Some(index) = self.y.iter().position(|v| !v.is_finite()) {
+                return Err(IntegrationError::NonFinite {
+                    t: self.t,
+                    y: self.y.clone(),
+                    index,
+                });
+            }
+            self.sys
+                .update_modes(self.t, &self.y)
+                .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
+        }
         self.eval_guards_cur()?;
         self.stats.switches += 1;
         if self.t - self.last_switch < CHATTER_ADVANCE * (self.s.t1 - self.s.t0) {

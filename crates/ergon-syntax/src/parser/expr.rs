@@ -6,7 +6,7 @@
 //! so `2^-1` works while `-x^2` is `-(x^2)`).
 
 use super::{is_keyword, Fail, PResult, Parser};
-use crate::ast::{BinOp, Expr, ExprKind, Ident, UnaryOp};
+use crate::ast::{BinOp, Expr, ExprKind, Ident, IndexRange, UnaryOp};
 use crate::diagnostic::Diagnostic;
 use crate::lexer::Tok;
 use crate::span::Span;
@@ -175,6 +175,11 @@ impl Parser<'_> {
                 }
                 _ => self.name_expr(),
             },
+            Tok::Str(text) => {
+                let kind = ExprKind::Str(text.clone());
+                self.advance();
+                Ok(Expr { kind, span: start })
+            }
             Tok::Minus => self.unary(UnaryOp::Neg, UNARY_BP),
             Tok::Plus => self.unary(UnaryOp::Plus, UNARY_BP),
             Tok::LParen => {
@@ -196,14 +201,10 @@ impl Parser<'_> {
             }
             Tok::DotDot => {
                 self.push(
-                    Diagnostic::error(
-                        "ranges are not supported yet",
-                        start,
-                        "planned for indexed families",
-                    )
-                    .with_help(
-                        "indexed families such as `coord x[1..n]` are planned for a later version",
-                    ),
+                    Diagnostic::error("a range needs a first value", start, "before `..`")
+                        .with_help(
+                            "ranges are written `a..b`, in declarations (`coord x[1..n]`) and loops (`for i in 1..n`)",
+                        ),
                 );
                 Err(Fail)
             }
@@ -281,9 +282,20 @@ impl Parser<'_> {
             self.depth += 1;
             self.advance();
             let (indices, close) = self.list(Tok::RBracket, open)?;
-            return Ok(Expr {
+            let index = Expr {
                 span: ident.span.to(close),
                 kind: ExprKind::Index { ident, indices },
+            };
+            let (primes, last) = self.primes()?;
+            if primes == 0 {
+                return Ok(index);
+            }
+            return Ok(Expr {
+                span: index.span.to(last),
+                kind: ExprKind::Deriv {
+                    arg: Box::new(index),
+                    primes,
+                },
             });
         }
         let (primes, last) = self.primes()?;
@@ -294,14 +306,27 @@ impl Parser<'_> {
     }
 
     /// Comma-separated expressions up to `close`; the opening token is consumed.
-    fn list(&mut self, close: Tok, open: Span) -> PResult<(Vec<Expr>, Span)> {
+    pub(super) fn list(&mut self, close: Tok, open: Span) -> PResult<(Vec<Expr>, Span)> {
         let mut items = Vec::new();
         if self.at(&close) {
             let end = self.close(close, open)?;
             return Ok((items, end));
         }
         loop {
-            items.push(self.expr()?);
+            let item = self.expr()?;
+            if self.at_word("for") {
+                let loops = self.loops()?;
+                let span = item.span.to(self.prev.unwrap_or(item.span));
+                items.push(Expr {
+                    kind: ExprKind::For {
+                        body: Box::new(item),
+                        loops,
+                    },
+                    span,
+                });
+            } else {
+                items.push(item);
+            }
             if self.at(&Tok::Comma) {
                 self.advance();
                 continue;
@@ -309,6 +334,70 @@ impl Parser<'_> {
             let end = self.close(close, open)?;
             return Ok((items, end));
         }
+    }
+
+    /// `for i in a..b, j in c..d` (the current token is `for`). A comma continues the loops
+    /// only when `NAME in` follows it, so that `output x[i] for i in 1..n, y` ends at `y`.
+    pub(super) fn loops(&mut self) -> PResult<Vec<IndexRange>> {
+        self.advance();
+        let mut loops = vec![self.loop_range()?];
+        while self.at(&Tok::Comma) && self.comma_then_loop() {
+            self.advance();
+            loops.push(self.loop_range()?);
+        }
+        Ok(loops)
+    }
+
+    /// At a comma: whether `NAME in` comes next.
+    fn comma_then_loop(&self) -> bool {
+        let mut look = self.lexer.clone();
+        let mut tok = look.next_token();
+        while tok.kind == Tok::Newline {
+            tok = look.next_token();
+        }
+        let next = look.next_token();
+        tok.kind == Tok::Ident && next.kind == Tok::Ident && &self.src[next.span.range()] == "in"
+    }
+
+    /// `i in a..b` after `for`.
+    fn loop_range(&mut self) -> PResult<IndexRange> {
+        if self.tok.kind != Tok::Ident || is_keyword(self.tok_text()) {
+            return self.expected(
+                "expected a loop variable after `for`",
+                Some("a loop is written `for i in 1..n`"),
+            );
+        }
+        let var = self.ident();
+        if !self.at_word("in") {
+            return self.expected(
+                format!("expected `in` after the loop variable `{}`", var.name),
+                Some("a loop is written `for i in 1..n`"),
+            );
+        }
+        self.advance();
+        let mut range = self.range()?;
+        range.span = var.span.to(range.span);
+        range.var = Some(var);
+        Ok(range)
+    }
+
+    /// `a..b`, both ends expressions.
+    pub(super) fn range(&mut self) -> PResult<IndexRange> {
+        let start = self.expr()?;
+        if !self.at(&Tok::DotDot) {
+            return self.expected(
+                "expected `..` in a range",
+                Some("a range is written `first..last`, as in `1..n`"),
+            );
+        }
+        self.advance();
+        let end = self.expr()?;
+        Ok(IndexRange {
+            var: None,
+            span: start.span.to(end.span),
+            start,
+            end,
+        })
     }
 
     /// Expects the closing `)` or `]` for `open`.

@@ -23,9 +23,12 @@ pub(crate) type PResult<T> = Result<T, Fail>;
 /// More errors than this are noise (typically a binary or wrong file).
 const MAX_ERRORS: usize = 50;
 
-const STMT_KEYWORDS: [&str; 6] = ["title", "param", "coord", "let", "sim", "output"];
-const RESERVED: [&str; 5] = ["state", "input", "when", "init", "sweep"];
-const EXPR_KEYWORDS: [&str; 6] = ["if", "then", "else", "and", "or", "not"];
+const STMT_KEYWORDS: [&str; 8] = [
+    "title", "param", "coord", "let", "sim", "output", "input", "state",
+];
+const RESERVED: [&str; 3] = ["when", "init", "sweep"];
+/// `for` and `in` write loops: `sum(x[i] for i in 1..n)`, `F(x[i]) = ... for i in 1..n`.
+const EXPR_KEYWORDS: [&str; 8] = ["if", "then", "else", "and", "or", "not", "for", "in"];
 
 /// True for words that cannot be used as names.
 pub(crate) fn is_keyword(word: &str) -> bool {
@@ -124,10 +127,11 @@ impl<'s> Parser<'s> {
             | Tok::Gt
             | Tok::Ge
             | Tok::LParen
-            | Tok::LBracket => true,
+            | Tok::LBracket
+            | Tok::DotDot => true,
             Tok::Ident => matches!(
                 self.tok_text(),
-                "and" | "or" | "not" | "if" | "then" | "else"
+                "and" | "or" | "not" | "if" | "then" | "else" | "for" | "in"
             ),
             _ => false,
         }
@@ -152,10 +156,24 @@ impl<'s> Parser<'s> {
         match word {
             "T" | "V" | "D" | "L" | "P" => second == Tok::Assign,
             "F" => {
-                second == Tok::LParen
-                    && look.next_token().kind == Tok::Ident
-                    && look.next_token().kind == Tok::RParen
-                    && look.next_token().kind == Tok::Assign
+                if second != Tok::LParen || look.next_token().kind != Tok::Ident {
+                    return false;
+                }
+                let mut next = look.next_token().kind;
+                if next == Tok::LBracket {
+                    // `F(x[i]) =`: skip the subscripts.
+                    let mut depth = 1;
+                    while depth > 0 {
+                        match look.next_token().kind {
+                            Tok::LBracket => depth += 1,
+                            Tok::RBracket => depth -= 1,
+                            Tok::Newline | Tok::Eof => return false,
+                            _ => {}
+                        }
+                    }
+                    next = look.next_token().kind;
+                }
+                next == Tok::RParen && look.next_token().kind == Tok::Assign
             }
             _ => false,
         }
@@ -273,7 +291,7 @@ impl<'s> Parser<'s> {
             self.nesting = 0;
             self.tree_depth = 0;
             match self.statement() {
-                Ok(stmt) => module.stmts.push(stmt),
+                Ok(stmts) => module.stmts.extend(stmts),
                 Err(Fail) => self.recover(),
             }
         }

@@ -369,11 +369,88 @@ fn recovery_reports_each_bad_line_once() {
 
 #[test]
 fn reserved_and_unknown_statements() {
-    let (_, diags) = parse("state p = 1\nsweep k = 1, 2\nx + 1\n");
-    assert_eq!(diags[0].message, "`state` statements are not supported yet");
+    let (_, diags) = parse("when x > 1: stop\nsweep k = 1, 2\nx + 1\n");
+    assert_eq!(diags[0].message, "`when` statements are not supported yet");
     assert_eq!(diags[1].message, "`sweep` statements are not supported yet");
     assert_eq!(diags[2].message, "unknown statement");
     assert_eq!(diags.len(), 3);
+}
+
+#[test]
+fn state_statements() {
+    let src = "state p1 = 2*p0 : p1' = -(p1 - u)/tau, z : z' = x''\n\
+               state p[i in 1..6] = 1200 :\n    p[i]' = beta*(q[i] - p[i])\n\
+               state K[i in 1..2, j in 1..3] = i + j : K[i, j]' = 0\n";
+    let (module, diags) = parse(src);
+    assert!(diags.is_empty(), "{diags:?}");
+    let items: Vec<_> = module
+        .stmts
+        .iter()
+        .flat_map(|st| match &st.kind {
+            StmtKind::State(items) => items.clone(),
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    let summary: Vec<(String, usize, String, String, String)> = items
+        .iter()
+        .map(|i| {
+            (
+                i.head.name.name.clone(),
+                i.head.ranges.len(),
+                i.init.as_ref().map_or("-".into(), |e| e.sexpr()),
+                src[i.lhs.range()].to_string(),
+                i.deriv.sexpr(),
+            )
+        })
+        .collect();
+    let want = [
+        ("p1", 0, "(* 2 p0)", "p1'", "(/ (- (- p1 u)) tau)"),
+        ("z", 0, "-", "z'", "x''"),
+        (
+            "p",
+            1,
+            "1200",
+            "p[i]'",
+            "(* beta (- (index q i) (index p i)))",
+        ),
+        ("K", 2, "(+ i j)", "K[i, j]'", "0"),
+    ];
+    let want: Vec<(String, usize, String, String, String)> = want
+        .iter()
+        .map(|w| (w.0.into(), w.1, w.2.into(), w.3.into(), w.4.into()))
+        .collect();
+    assert_eq!(summary, want);
+}
+
+#[test]
+fn bad_state_statements() {
+    let cases = [
+        (
+            "state p = 1\n",
+            "expected `:` and the derivative equation after the initial value",
+        ),
+        (
+            "state p = 1 : q' = 0\n",
+            "the derivative equation of `p` must start with `p'`",
+        ),
+        (
+            "state p = 1 : p'' = 0\n",
+            "the derivative equation of `p` must start with `p'`",
+        ),
+        (
+            "state p[i in 1..3] = 1 : p[j]' = 0\n",
+            "the derivative equation of `p[i in 1..3]` must start with `p[i]'`",
+        ),
+        (
+            "state p[1..3] = 1 : p' = 0\n",
+            "a family of states needs an index variable for every range",
+        ),
+    ];
+    for (src, msg) in cases {
+        let (_, diags) = parse(src);
+        assert_eq!(diags.len(), 1, "{src}: {diags:?}");
+        assert_eq!(diags[0].message, msg, "{src}");
+    }
 }
 
 #[test]
@@ -400,11 +477,194 @@ fn printed_expressions_are_source_text() {
         e.to_string(),
         "((-(x ^ 2)) + (if (a and (not b)) then f(1, [2]) else y[3]))"
     );
-    let err = parse_expr("y[3]'").expect_err("prime after an index");
+    let err = parse_expr("(y + 1)'").expect_err("prime after a group");
     assert_eq!(
         err[0].message,
         "a time derivative `'` can only follow a name"
     );
+    let e = parse_expr("y[3]' + sum(x[i]^2 for i in 1..n) + rot(\"zyx\", a, b, c)").unwrap();
+    assert_eq!(
+        e.to_string(),
+        "((y[3]' + sum((x[i] ^ 2) for i in 1..n)) + rot(\"zyx\", a, b, c))"
+    );
+    assert_eq!(parse_expr(&e.to_string()).unwrap().sexpr(), e.sexpr());
+}
+
+/// Family, vector and loop syntax in prefix form.
+const FAMILY_EXPRS: &[(&str, &str)] = &[
+    ("x[i]'", "(' (index x i))"),
+    ("x[i, j+1]''", "('' (index x i (+ j 1)))"),
+    (
+        "sum(x[i] for i in 1..n)",
+        "(sum (for (index x i) (in i 1 n)))",
+    ),
+    (
+        "prod(a[i, j] for i in 1..2, j in i..n-1)",
+        "(prod (for (index a i j) (in i 1 2) (in j i (- n 1))))",
+    ),
+    (
+        "[x[i]^2 for i in 1..3]",
+        "(vec (for (^ (index x i) 2) (in i 1 3)))",
+    ),
+    ("[[1, 0], [0, 1]]", "(vec (vec 1 0) (vec 0 1))"),
+    ("R*[l, 0, 0] + p", "(+ (* R (vec l 0 0)) p)"),
+    ("rot(\"zyx\", a, b, c)", "(rot \"zyx\" a b c)"),
+    (
+        "interp(t, [0, 1], [2, 3])",
+        "(interp t (vec 0 1) (vec 2 3))",
+    ),
+];
+
+#[test]
+fn family_expressions() {
+    for (src, want) in FAMILY_EXPRS {
+        assert_eq!(&sexpr(src), want, "{src}");
+    }
+}
+
+fn stmt_kinds(src: &str) -> Vec<StmtKind> {
+    let (module, diags) = parse(src);
+    assert!(diags.is_empty(), "{src:?}: {:?}", diags[0].message);
+    module.stmts.into_iter().map(|s| s.kind).collect()
+}
+
+#[test]
+fn family_declarations() {
+    let kinds = stmt_kinds(
+        "param n = 5, m[1..n] = 1 [kg], K[i in 1..2, 1..3] = i [N/m], g = 9.81
+",
+    );
+    assert_eq!(kinds.len(), 4, "split into runs: {kinds:?}");
+    let StmtKind::Param(items) = &kinds[0] else {
+        panic!("{:?}", kinds[0])
+    };
+    assert_eq!(items[0].name.name, "n");
+    let StmtKind::ParamFamily { head, value, unit } = &kinds[1] else {
+        panic!()
+    };
+    assert_eq!(head.name.name, "m");
+    assert_eq!(head.ranges.len(), 1);
+    assert_eq!(head.ranges[0].sexpr(), "(.. 1 n)");
+    assert_eq!(value.sexpr(), "1");
+    assert_eq!(unit.as_ref().unwrap().0, "kg");
+    let StmtKind::ParamFamily { head, .. } = &kinds[2] else {
+        panic!()
+    };
+    let r: Vec<String> = head.ranges.iter().map(|r| r.sexpr()).collect();
+    assert_eq!(r, ["(in i 1 2)", "(.. 1 3)"]);
+    assert!(matches!(&kinds[3], StmtKind::Param(items) if items[0].name.name == "g"));
+
+    let kinds = stmt_kinds(
+        "coord th[1..n] = [0.1, 0.2], th[1..n]' = 0, z = 1
+",
+    );
+    let StmtKind::CoordFamily {
+        head,
+        primes: 0,
+        value: Some(v),
+    } = &kinds[0]
+    else {
+        panic!()
+    };
+    assert_eq!(
+        (head.name.name.as_str(), v.sexpr().as_str()),
+        ("th", "(vec 0.1 0.2)")
+    );
+    assert!(matches!(&kinds[1], StmtKind::CoordFamily { primes: 1, .. }));
+    assert!(matches!(&kinds[2], StmtKind::Coord(items) if items[0].name.name == "z"));
+
+    let kinds = stmt_kinds(
+        "let x[i in 1..n] = sum(l[j]*sin(th[j]) for j in 1..i)
+input u = step(t - 1)
+input w[k in 1..6] = sin(k*t)
+",
+    );
+    let StmtKind::LetFamily { head, value } = &kinds[0] else {
+        panic!()
+    };
+    assert_eq!(head.ranges[0].sexpr(), "(in i 1 n)");
+    assert_eq!(
+        value.sexpr(),
+        "(sum (for (* (index l j) (sin (index th j))) (in j 1 i)))"
+    );
+    let StmtKind::Input { head, value } = &kinds[1] else {
+        panic!()
+    };
+    assert!(head.ranges.is_empty());
+    assert_eq!(value.sexpr(), "(step (- t 1))");
+    assert!(matches!(&kinds[2], StmtKind::Input { head, .. } if head.ranges.len() == 1));
+}
+
+#[test]
+fn looped_forces_and_outputs() {
+    let kinds = stmt_kinds(
+        "F(th[i]) = -c*th[i]' for i in 1..n
+F(th[2]) = 0
+F(q) = 1
+",
+    );
+    let StmtKind::IndexedForce {
+        target,
+        value,
+        loops,
+    } = &kinds[0]
+    else {
+        panic!()
+    };
+    assert_eq!(target.sexpr(), "(index th i)");
+    assert_eq!(value.sexpr(), "(* (- c) (' (index th i)))");
+    assert_eq!(loops[0].sexpr(), "(in i 1 n)");
+    assert!(matches!(&kinds[1], StmtKind::IndexedForce { loops, .. } if loops.is_empty()));
+    assert!(matches!(&kinds[2], StmtKind::Force { .. }));
+
+    let kinds = stmt_kinds(
+        "output th, th[n]', p[i] = th[i]*2 for i in 1..n, s = 1 for i in 1..2, j in 1..3, E = T
+",
+    );
+    assert_eq!(kinds.len(), 4, "{kinds:?}");
+    let StmtKind::Output(items) = &kinds[0] else {
+        panic!()
+    };
+    let names: Vec<&str> = items.iter().map(|i| i.name.as_str()).collect();
+    assert_eq!(names, ["th", "th[n]'"]);
+    let StmtKind::OutputFor(o) = &kinds[1] else {
+        panic!()
+    };
+    let (name, idx) = o.name.as_ref().unwrap();
+    assert_eq!((name.name.as_str(), idx[0].sexpr().as_str()), ("p", "i"));
+    assert_eq!(o.loops.len(), 1);
+    let StmtKind::OutputFor(o) = &kinds[2] else {
+        panic!()
+    };
+    assert_eq!(o.loops.len(), 2, "`, j in` continues the loops");
+    assert!(matches!(&kinds[3], StmtKind::Output(items) if items[0].name == "E"));
+}
+
+#[test]
+fn family_syntax_errors() {
+    for (src, message) in [
+        ("coord x[1] = 0\n", "expected `..` in a range"),
+        (
+            "let y = sum(x[i] for i 1..n)\n",
+            "expected `in` after the loop variable `i`",
+        ),
+        (
+            "let y = sum(x[i] for 1..n)\n",
+            "expected a loop variable after `for`",
+        ),
+        ("let y = ..3\n", "a range needs a first value"),
+        (
+            "F(q) = 1 for i in 1..2\n",
+            "a loop over a force on a plain coordinate",
+        ),
+    ] {
+        let (_, diags) = parse(src);
+        assert_eq!(
+            diags.first().map(|d| d.message.as_str()),
+            Some(message),
+            "{src}"
+        );
+    }
 }
 
 #[test]

@@ -1,14 +1,36 @@
 //! From syntax to a checked [`Model`]: name resolution, typing of conditions, and the
-//! language's rules, each broken rule a diagnostic with a span.
+//! language's rules, each broken rule a diagnostic with a span. Families, vectors and
+//! matrices are expanded here to scalars (`families`, `builtins`, [`crate::value`]).
 
-use std::collections::HashMap;
+mod builtins;
+mod families;
+mod indexing;
+mod loops;
+mod ranges;
+mod states;
+
+use std::collections::{HashMap, HashSet};
 
 use ergon_sym::{CmpOp, ExprId, Func, Pool, TimeDerivative};
 use ergon_syntax::{
     suggest, BinOp, Diagnostic, EnergyKind, Expr, ExprKind, Module, Span, StmtKind, UnaryOp,
 };
 
-use crate::{Coord, Energies, Model, Output, Param, Setting, SimSpec};
+use crate::value::Val;
+use crate::{Coord, Energies, FamilyKind, Input, Model, Output, Param, Setting, SimSpec, State};
+
+/// Options of [`elaborate_with`].
+#[derive(Clone, Debug, Default)]
+pub struct ElabOptions {
+    /// `--set NAME=VALUE` overrides of parameters, applied before families are expanded,
+    /// so that a size `n` can change. A name may be a parameter, a family element (`m[2]`)
+    /// or a whole parameter family (`m`, every element). Other names are left for
+    /// [`Model::values`], which reports the unknown ones.
+    pub overrides: Vec<(String, f64)>,
+    /// Keep inputs as symbols in the model's expressions instead of their definitions
+    /// (for a linearization that differentiates by the inputs).
+    pub symbolic_inputs: bool,
+}
 
 /// Names that the language gives a meaning of its own.
 const RESERVED: &[(&str, &str)] = &[
@@ -34,6 +56,26 @@ enum Binding {
     Failed,
     Time,
     Pi,
+    /// An indexed family (or a vector or matrix parameter or definition).
+    Family(usize),
+    /// A loop variable with its current value.
+    Index(i64),
+    /// An input signal.
+    Input(usize),
+    /// A first-order state.
+    State(usize),
+}
+
+/// A family during elaboration.
+#[derive(Clone, Debug)]
+struct Fam {
+    name: String,
+    kind: FamilyKind,
+    /// Ranges of all dimensions: the declared ones, then those of array-valued elements.
+    dims: Vec<(i64, i64)>,
+    /// Elements in row-major order; `None` while a `let` family is being defined.
+    elems: Vec<Option<Binding>>,
+    span: Span,
 }
 
 /// What an expression may refer to.
@@ -54,16 +96,35 @@ struct Elaborator<'a> {
     scope: HashMap<String, (Binding, Span)>,
     params: Vec<Param>,
     coords: Vec<Coord>,
+    /// First-order states; their `rate` is a placeholder until `rates` fills it.
+    states: Vec<State>,
+    /// The derivative of each state once elaborated (`None` before, or after an error).
+    rates: Vec<Option<ExprId>>,
     lets: Vec<(String, ExprId)>,
     /// Lets declared in the file, resolved or not yet: name -> index into `let_order`.
     declared_lets: HashMap<String, Span>,
     /// Coordinates declared in the file (so a parameter value that uses one is told so).
     declared_coords: HashMap<String, Span>,
+    /// Inputs declared in the file (so a constant that uses one is told so).
+    declared_inputs: HashSet<String>,
+    /// A family of coordinates failed to elaborate (so "no coordinates" is not news).
+    coord_family_failed: bool,
     /// Definitions whose value is a condition.
     bool_lets: std::collections::HashSet<String>,
     energies: Energies,
     time: ExprId,
     dt: Option<TimeDerivative>,
+    /// The symbol-to-derivative pairs `dt` was built from.
+    dt_pairs: Vec<(ExprId, ExprId)>,
+    fams: Vec<Fam>,
+    /// Numeric value of each parameter (NaN when it cannot be computed), for ranges.
+    param_values: HashMap<ExprId, f64>,
+    /// Parameters whose value fixed a range or an index.
+    structural: HashSet<usize>,
+    inputs: Vec<Input>,
+    opts: ElabOptions,
+    /// Loop iterations and family elements so far (see `ranges::spend`).
+    expansion: u64,
 }
 
 /// Elaborate a parsed module. Returns the model and its warnings, or every error found (with
@@ -71,6 +132,16 @@ struct Elaborator<'a> {
 pub fn elaborate(
     module: &Module,
     source: &str,
+) -> Result<(Model, Vec<Diagnostic>), Vec<Diagnostic>> {
+    elaborate_with(module, source, &ElabOptions::default())
+}
+
+/// [`elaborate`] with options: parameter overrides applied before families are expanded
+/// (`ergon run nlink.erg --set n=30`).
+pub fn elaborate_with(
+    module: &Module,
+    source: &str,
+    opts: &ElabOptions,
 ) -> Result<(Model, Vec<Diagnostic>), Vec<Diagnostic>> {
     let mut pool = Pool::new();
     let time = pool.symbol("t");
@@ -81,13 +152,24 @@ pub fn elaborate(
         scope: HashMap::new(),
         params: Vec::new(),
         coords: Vec::new(),
+        states: Vec::new(),
+        rates: Vec::new(),
         lets: Vec::new(),
         declared_lets: HashMap::new(),
         declared_coords: HashMap::new(),
+        declared_inputs: HashSet::new(),
+        coord_family_failed: false,
         bool_lets: Default::default(),
         energies: Energies::default(),
         time,
         dt: None,
+        dt_pairs: Vec::new(),
+        fams: Vec::new(),
+        param_values: HashMap::new(),
+        structural: HashSet::new(),
+        inputs: Vec::new(),
+        opts: opts.clone(),
+        expansion: 0,
     };
     el.scope
         .insert("t".into(), (Binding::Time, Span::default()));
@@ -136,26 +218,45 @@ impl Elaborator<'_> {
                         else {
                             continue;
                         };
-                        let value = self.expr(&item.value, Ctx::Constant);
-                        let symbol = self.pool.symbol(&item.name.name);
-                        let idx = self.params.len();
-                        self.params.push(Param {
-                            name: item.name.name.clone(),
-                            symbol,
-                            value: value.unwrap_or_else(|| self.pool.zero()),
-                            unit: item.unit.as_ref().map(|(u, _)| u.trim().to_string()),
-                            span: item.name.span,
-                        });
+                        let unit = item.unit.as_ref().map(|(u, _)| u.trim().to_string());
+                        let Some(value) = self.value(&item.value, Ctx::Constant) else {
+                            self.scope
+                                .insert(item.name.name.clone(), (Binding::Failed, item.name.span));
+                            continue;
+                        };
+                        if value.as_scalar().is_none() {
+                            // `param p = [1, 2, 3]`: a vector (or matrix) of parameters.
+                            self.param_array(&item.name, value, unit);
+                            continue;
+                        }
+                        let idx = self.new_param(
+                            &item.name.name,
+                            value.elems[0],
+                            unit,
+                            item.name.span,
+                            None,
+                        );
                         self.scope.insert(
                             item.name.name.clone(),
                             (Binding::Param(idx), item.name.span),
                         );
                     }
                 }
+                StmtKind::ParamFamily { head, value, unit } => {
+                    self.param_family(head, value, unit.as_ref().map(|u| u.0.trim().to_string()));
+                }
                 StmtKind::Let { name, .. } => {
                     self.declared_lets
                         .entry(name.name.clone())
                         .or_insert(name.span);
+                }
+                StmtKind::LetFamily { head, .. } | StmtKind::Input { head, .. } => {
+                    if matches!(stmt.kind, StmtKind::Input { .. }) {
+                        self.declared_inputs.insert(head.name.name.clone());
+                    }
+                    self.declared_lets
+                        .entry(head.name.name.clone())
+                        .or_insert(head.name.span);
                 }
                 StmtKind::Coord(items) => {
                     for item in items.iter().filter(|i| i.primes == 0) {
@@ -164,32 +265,53 @@ impl Elaborator<'_> {
                             .or_insert(item.name.span);
                     }
                 }
+                StmtKind::CoordFamily {
+                    head, primes: 0, ..
+                } => {
+                    self.declared_coords
+                        .entry(head.name.name.clone())
+                        .or_insert(head.name.span);
+                }
                 _ => {}
             }
         }
         for stmt in &module.stmts {
-            if let StmtKind::Coord(items) = &stmt.kind {
-                self.coords_stmt(items);
+            match &stmt.kind {
+                StmtKind::Coord(items) => self.coords_stmt(items),
+                StmtKind::CoordFamily {
+                    head,
+                    primes,
+                    value,
+                } => self.coord_family(head, *primes, value.as_ref()),
+                StmtKind::State(items) => self.declare_states(items),
+                _ => {}
             }
         }
         let coord_pairs: Vec<(ExprId, ExprId)> = self
             .coords
             .iter()
             .flat_map(|c| [(c.q, c.qd), (c.qd, c.qdd)])
+            .chain(self.states.iter().map(|s| (s.symbol, s.deriv)))
             .collect();
+        self.dt_pairs = coord_pairs.clone();
         self.dt = Some(TimeDerivative::new(self.time, coord_pairs));
         // Pass 2: definitions in order (each may use only earlier ones).
         for stmt in &module.stmts {
-            if let StmtKind::Let { name, value } = &stmt.kind {
-                if self.declare(&name.name, name.span, "definition").is_none() {
-                    continue;
-                }
-                let Some(e) = self.expr(value, Ctx::Dynamic) else {
-                    self.scope
-                        .insert(name.name.clone(), (Binding::Failed, name.span));
-                    continue;
-                };
-                {
+            match &stmt.kind {
+                StmtKind::Let { name, value } => {
+                    if self.declare(&name.name, name.span, "definition").is_none() {
+                        continue;
+                    }
+                    let Some(v) = self.value(value, Ctx::Dynamic) else {
+                        self.scope
+                            .insert(name.name.clone(), (Binding::Failed, name.span));
+                        continue;
+                    };
+                    let Some(e) = v.as_scalar() else {
+                        // `let r = [x, y, z]`: a vector (or matrix) of definitions.
+                        self.let_array(name, v);
+                        continue;
+                    };
                     if self.is_bool(value) {
                         self.bool_lets.insert(name.name.clone());
                     }
@@ -198,6 +320,11 @@ impl Elaborator<'_> {
                     self.scope
                         .insert(name.name.clone(), (Binding::Let(idx), name.span));
                 }
+                StmtKind::LetFamily { head, value } => {
+                    self.let_family(head, value, FamilyKind::Let)
+                }
+                StmtKind::Input { head, value } => self.let_family(head, value, FamilyKind::Input),
+                _ => {}
             }
         }
         // Pass 3: energies, forces, settings, outputs.
@@ -242,6 +369,22 @@ impl Elaborator<'_> {
                     *slot = Some(e);
                 }
                 StmtKind::Force { coord, value } => {
+                    if let Some((Binding::Family(f), _)) = self.scope.get(&coord.name) {
+                        let f = *f;
+                        if self.fams[f].kind == FamilyKind::Coord {
+                            self.error(
+                                coord.span,
+                                format!("force on the whole family `{}`", coord.name),
+                                "a family of coordinates",
+                            )
+                            .help = Some(format!(
+                                "a force acts on one element: `F({0}[i]) = ... for i in {1}`",
+                                coord.name,
+                                range_text(self.fams[f].dims[0])
+                            ));
+                            continue;
+                        }
+                    }
                     let Some(i) = self.coords.iter().position(|c| c.name == coord.name) else {
                         let names: Vec<String> =
                             self.coords.iter().map(|c| c.name.clone()).collect();
@@ -304,7 +447,14 @@ impl Elaborator<'_> {
                     sim_span = Some(stmt.head_span);
                     self.sim_stmt(settings, &mut sim);
                 }
-                StmtKind::Output(items) => output_stmts.push(items),
+                StmtKind::IndexedForce {
+                    target,
+                    value,
+                    loops,
+                } => self.indexed_force(stmt.head_span, target, value, loops, &mut forces),
+                StmtKind::Output(items) => output_stmts.push(OutputStmt::Items(items)),
+                StmtKind::OutputFor(item) => output_stmts.push(OutputStmt::Loop(item)),
+                StmtKind::State(items) => self.state_rates(items),
                 _ => {}
             }
         }
@@ -326,7 +476,8 @@ impl Elaborator<'_> {
             )
             .help = Some("add a statement such as `T = 1/2*m*x'^2`".into());
         }
-        if self.coords.is_empty() {
+        self.check_state_uses(&forces, &energy_spans);
+        if self.coords.is_empty() && self.states.is_empty() && !self.coord_family_failed {
             let span = module
                 .stmts
                 .first()
@@ -336,43 +487,14 @@ impl Elaborator<'_> {
                 Some("declare one with `coord x = 0, x' = 0`".into());
         }
         let mut outputs: Vec<Output> = Vec::new();
-        for items in output_stmts {
-            for item in items {
-                if item.name == "t" {
-                    self.error(
-                        item.name_span,
-                        "`t` in the output list",
-                        "time is always the first column",
-                    );
-                    continue;
-                }
-                if let Some(first) = outputs.iter().find(|o| o.name == item.name) {
-                    let first = first.span;
-                    self.error(
-                        item.name_span,
-                        format!("output `{}` is listed twice", item.name),
-                        "second time",
-                    )
-                    .secondary
-                    .push(label(first, "first here"));
-                    continue;
-                }
-                if let Some(e) = self.expr(&item.expr, Ctx::Output) {
-                    if self.is_bool(&item.expr) {
-                        self.error(
-                            item.expr.span,
-                            "an output must be a number, not a comparison",
-                            "this is a condition",
-                        )
-                        .help = Some("use `if COND then 1 else 0` to output a condition".into());
-                        continue;
+        for stmt in output_stmts {
+            match stmt {
+                OutputStmt::Items(items) => {
+                    for item in items {
+                        self.output_item(&item.name, item.name_span, &item.expr, &mut outputs);
                     }
-                    outputs.push(Output {
-                        name: item.name.clone(),
-                        expr: e,
-                        span: item.name_span,
-                    });
                 }
+                OutputStmt::Loop(item) => self.output_loop(item, &mut outputs),
             }
         }
         if outputs.is_empty() {
@@ -390,6 +512,13 @@ impl Elaborator<'_> {
                     span: c.span,
                 });
             }
+            for s in &self.states {
+                outputs.push(Output {
+                    name: s.name.clone(),
+                    expr: s.symbol,
+                    span: s.span,
+                });
+            }
         }
         if !self
             .diags
@@ -398,18 +527,30 @@ impl Elaborator<'_> {
         {
             self.warn_unused_params(&forces, &outputs);
         }
+        let families = self.model_families();
+        let structural = self.structural_list();
+        let zero = self.pool.zero();
+        let mut states = std::mem::take(&mut self.states);
+        for (s, r) in states.iter_mut().zip(&self.rates) {
+            s.rate = r.unwrap_or(zero);
+        }
         Some(Model {
             pool: std::mem::take(&mut self.pool),
             title: title.unwrap_or_default(),
             time: self.time,
             params: std::mem::take(&mut self.params),
             coords: std::mem::take(&mut self.coords),
+            states,
             lets: std::mem::take(&mut self.lets),
             energies: std::mem::take(&mut self.energies),
             forces: forces.into_iter().map(|f| f.map(|(e, _)| e)).collect(),
             sim,
             outputs,
             energy_spans: energy_spans.into_iter().collect(),
+            inputs: std::mem::take(&mut self.inputs),
+            families,
+            structural,
+            symbolic_inputs: self.opts.symbolic_inputs,
         })
     }
 
@@ -471,6 +612,9 @@ impl Elaborator<'_> {
                 self.scope
                     .insert(name.clone(), (Binding::Coord(idx), item.name.span));
             } else if item.primes == 1 {
+                if self.family_velocity(&item.name, item.value.as_ref()) {
+                    continue;
+                }
                 let Some(idx) = self.coords.iter().position(|c| &c.name == name) else {
                     self.error(
                         item.name.span,
@@ -618,16 +762,51 @@ impl Elaborator<'_> {
                 .flat_map(|c| [c.init_pos, c.init_vel])
                 .flatten(),
         );
+        roots.extend(self.inputs.iter().map(|i| i.value));
+        roots.extend(self.states.iter().filter_map(|s| s.init));
+        roots.extend(self.rates.iter().flatten());
         let mut used = std::collections::HashSet::new();
         for r in roots {
             used.extend(self.pool.free_symbols(r));
         }
-        let unused: Vec<(String, Span)> = self
-            .params
-            .iter()
-            .filter(|p| !used.contains(&p.symbol))
-            .map(|p| (p.name.clone(), p.span))
-            .collect();
+        for &i in &self.structural {
+            used.insert(self.params[i].symbol);
+        }
+        // A family is reported once, and only when none of its elements is used (a table
+        // need not be used in full).
+        let mut in_family: HashMap<usize, usize> = HashMap::new();
+        for (f, fam) in self.fams.iter().enumerate() {
+            for b in fam.elems.iter().flatten() {
+                match (fam.kind, b) {
+                    (FamilyKind::Param, Binding::Param(i))
+                    | (FamilyKind::Coord, Binding::Coord(i)) => {
+                        in_family.insert(*i, f);
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let mut unused: Vec<(String, Span)> = Vec::new();
+        let mut family_used: HashMap<usize, bool> = HashMap::new();
+        for (i, p) in self.params.iter().enumerate() {
+            match in_family.get(&i) {
+                Some(&f) if self.fams[f].kind == FamilyKind::Param => {
+                    *family_used.entry(f).or_default() |= used.contains(&p.symbol);
+                }
+                _ => {
+                    if !used.contains(&p.symbol) {
+                        unused.push((p.name.clone(), p.span));
+                    }
+                }
+            }
+        }
+        let mut fams: Vec<(usize, bool)> = family_used.into_iter().collect();
+        fams.sort_unstable();
+        for (f, u) in fams {
+            if !u {
+                unused.push((self.fams[f].name.clone(), self.fams[f].span));
+            }
+        }
         for (name, span) in unused {
             self.diags.push(Diagnostic::warning(
                 format!("parameter `{name}` is never used"),
@@ -635,12 +814,21 @@ impl Elaborator<'_> {
                 "declared here".to_string(),
             ));
         }
-        let missing: Vec<(String, Span)> = self
-            .coords
-            .iter()
-            .filter(|c| c.init_pos.is_none())
-            .map(|c| (c.name.clone(), c.span))
-            .collect();
+        let mut missing: Vec<(String, Span)> = Vec::new();
+        let mut reported = std::collections::HashSet::new();
+        for (i, c) in self.coords.iter().enumerate() {
+            if c.init_pos.is_some() {
+                continue;
+            }
+            match in_family.get(&i) {
+                Some(&f) if self.fams[f].kind == FamilyKind::Coord => {
+                    if reported.insert(f) {
+                        missing.push((self.fams[f].name.clone(), self.fams[f].span));
+                    }
+                }
+                _ => missing.push((c.name.clone(), c.span)),
+            }
+        }
         for (name, span) in missing {
             self.diags.push(
                 Diagnostic::warning(
@@ -648,59 +836,156 @@ impl Elaborator<'_> {
                     span,
                     "no initial value".to_string(),
                 )
-                .with_help(format!("give one with `coord {name} = VALUE`")),
+                .with_help(match self.fams.iter().find(|f| f.name == name) {
+                    Some(f) => format!(
+                        "give them with `coord {name}[{}] = VALUE`",
+                        f.dims
+                            .iter()
+                            .map(|&d| range_text(d))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                    None => format!("give one with `coord {name} = VALUE`"),
+                }),
             );
         }
     }
 
-    /// Lower a syntax expression into the pool, reporting problems. `None` after an error.
+    /// Lower a syntax expression that must be a scalar into the pool, reporting problems.
+    /// `None` after an error.
     fn expr(&mut self, e: &Expr, ctx: Ctx) -> Option<ExprId> {
+        let v = self.value(e, ctx)?;
+        self.scalar(v, e)
+    }
+
+    /// The scalar of `v`, or a diagnostic naming the shape that `e` has instead.
+    fn scalar(&mut self, v: Val, e: &Expr) -> Option<ExprId> {
+        if let Some(s) = v.as_scalar() {
+            return Some(s);
+        }
+        let shape = v.shape_text();
+        let help = self.scalar_help(e);
+        let d = self.error(
+            e.span,
+            format!("{shape} where a scalar is expected"),
+            format!("this is {shape}"),
+        );
+        d.help = help;
+        None
+    }
+
+    /// Lower a syntax expression of any shape into the pool. `None` after an error.
+    fn value(&mut self, e: &Expr, ctx: Ctx) -> Option<Val> {
+        let scalar = |x: Option<ExprId>| x.map(Val::scalar);
         match &e.kind {
-            ExprKind::Number { value, text } => Some(self.number(*value, text)),
-            ExprKind::Name { ident, primes } => self.name(&ident.name, *primes, e.span, ctx),
+            ExprKind::Number { value, text } => Some(Val::scalar(self.number(*value, text))),
+            ExprKind::Name { ident, primes } => self.name_value(&ident.name, *primes, e.span, ctx),
             ExprKind::Unary { op, arg } => {
-                let a = self.expr(arg, ctx)?;
+                let a = self.value(arg, ctx)?;
                 match op {
-                    UnaryOp::Neg => self.numeric(arg, "`-`").then(|| self.pool.neg(a)),
+                    UnaryOp::Neg => self
+                        .numeric(arg, "`-`")
+                        .then(|| a.map(|x| self.pool.neg(x))),
                     UnaryOp::Plus => self.numeric(arg, "`+`").then_some(a),
-                    UnaryOp::Not => self.boolean(arg, "`not`").then(|| self.pool.not(a)),
+                    UnaryOp::Not => {
+                        let a = self.scalar(a, arg)?;
+                        scalar(self.boolean(arg, "`not`").then(|| self.pool.not(a)))
+                    }
                 }
             }
             ExprKind::Binary { op, lhs, rhs } => {
-                let a = self.expr(lhs, ctx);
-                let b = self.expr(rhs, ctx);
+                let a = self.value(lhs, ctx);
+                let b = self.value(rhs, ctx);
                 let (a, b) = (a?, b?);
-                self.binary(*op, a, lhs, b, rhs)
+                if a.as_scalar().is_none() || b.as_scalar().is_none() {
+                    return self.array_binary(*op, a, lhs, b, rhs, e.span);
+                }
+                scalar(self.binary(*op, a.elems[0], lhs, b.elems[0], rhs))
             }
-            ExprKind::Call { func, args } => self.call(&func.name, func.span, args, e.span, ctx),
+            ExprKind::Call { func, args } => {
+                if let Some(v) = self.builtin(&func.name, func.span, args, e.span, ctx) {
+                    return v;
+                }
+                scalar(self.call(&func.name, func.span, args, e.span, ctx))
+            }
             ExprKind::If {
                 cond,
                 then,
                 otherwise,
             } => {
-                let c = self.expr(cond, ctx);
-                let a = self.expr(then, ctx);
-                let b = self.expr(otherwise, ctx);
-                let (c, a, b) = (c?, a?, b?);
-                let ok = self.boolean(cond, "`if`")
-                    & self.numeric(then, "`then`")
-                    & self.numeric(otherwise, "`else`");
-                ok.then(|| self.pool.ite(c, a, b))
+                let c = self.expr(cond, ctx)?;
+                if !self.boolean(cond, "`if`") {
+                    return None;
+                }
+                // A condition that folds to a constant (on loop variables, say) chooses its
+                // branch now, so that `if i == 1 then 0 else x[i-1]` never reads `x[0]`.
+                if let Some(n) = self.pool.as_number(c) {
+                    let branch = if n.is_zero() { otherwise } else { then };
+                    let v = self.value(branch, ctx)?;
+                    return self.numeric(branch, "`if`").then_some(v);
+                }
+                let a = self.value(then, ctx);
+                let b = self.value(otherwise, ctx);
+                let (a, b) = (a?, b?);
+                let ok = self.numeric(then, "`then`") & self.numeric(otherwise, "`else`");
+                if !ok {
+                    return None;
+                }
+                if a.lens() != b.lens() {
+                    self.error(
+                        otherwise.span,
+                        format!(
+                            "the branches of `if` differ in shape: {} and {}",
+                            a.shape_text(),
+                            b.shape_text()
+                        ),
+                        format!("this is {}", b.shape_text()),
+                    )
+                    .secondary
+                    .push(label(then.span, format!("this is {}", a.shape_text())));
+                    return None;
+                }
+                let elems = a
+                    .elems
+                    .iter()
+                    .zip(&b.elems)
+                    .map(|(&x, &y)| self.pool.ite(c, x, y))
+                    .collect();
+                Some(Val {
+                    dims: a.dims,
+                    elems,
+                })
             }
-            ExprKind::Index { ident, .. } => {
+            ExprKind::Index { ident, indices } => self.index_value(ident, indices, 0, e.span, ctx),
+            ExprKind::Deriv { arg, primes } => match &arg.kind {
+                ExprKind::Index { ident, indices } => {
+                    self.index_value(ident, indices, *primes, e.span, ctx)
+                }
+                _ => {
+                    self.error(
+                        e.span,
+                        "a time derivative `'` can only follow a name",
+                        "this `'` follows an expression",
+                    );
+                    None
+                }
+            },
+            ExprKind::Vector(items) => self.vector_literal(items, e.span, ctx),
+            ExprKind::For { .. } => {
                 self.error(
                     e.span,
-                    format!("indexing `{}[...]` is not supported yet", ident.name),
-                    "indexed families come in a later version",
+                    "a `for` comprehension outside `sum(...)`, `prod(...)` or `[...]`",
+                    "nothing collects these values",
+                )
+                .help = Some(
+                    "write `sum(EXPR for i in 1..n)`, `prod(...)`, or `[EXPR for i in 1..n]` for a vector".into(),
                 );
                 None
             }
-            ExprKind::Vector(_) => {
-                self.error(
-                    e.span,
-                    "vectors are not supported yet",
-                    "vectors come in a later version",
-                );
+            ExprKind::Str(_) => {
+                self.error(e.span, "a string where a number is expected", "a string")
+                    .help =
+                    Some("strings are used only as the sequence of `rot(\"zyx\", a, b, c)`".into());
                 None
             }
         }
@@ -864,10 +1149,10 @@ impl Elaborator<'_> {
         }
     }
 
-    fn name(&mut self, name: &str, primes: u8, span: Span, ctx: Ctx) -> Option<ExprId> {
+    fn name_value(&mut self, name: &str, primes: u8, span: Span, ctx: Ctx) -> Option<Val> {
         if let Some(e) = self.energy_ref(name, span, ctx) {
             let e = e?;
-            return self.time_derivative(e, primes, name, span);
+            return self.time_derivative(e, primes, name, span).map(Val::scalar);
         }
         let Some(&(binding, _)) = self.scope.get(name) else {
             if ctx == Ctx::Constant && self.declared_coords.contains_key(name) {
@@ -877,6 +1162,20 @@ impl Elaborator<'_> {
                     "not a constant",
                 )
                 .help = Some("parameter values may use only numbers and earlier parameters".into());
+                return None;
+            }
+            if ctx == Ctx::Constant && self.declared_lets.contains_key(name) {
+                let what = if self.declared_inputs.contains(name) {
+                    "an input"
+                } else {
+                    "a definition"
+                };
+                self.error(
+                    span,
+                    format!("`{name}` is {what}, but a constant is needed here"),
+                    "not a constant",
+                )
+                .help = Some("initial values, parameter values and settings may use only numbers and parameters".into());
                 return None;
             }
             if let Some(def) = self.declared_lets.get(name).copied() {
@@ -900,10 +1199,28 @@ impl Elaborator<'_> {
             });
             return None;
         };
+        if let Binding::Family(f) = binding {
+            return self.family_value(f, &[], primes, span, ctx);
+        }
+        self.bound(binding, name, primes, span, ctx)
+            .map(Val::scalar)
+    }
+
+    /// The value of a scalar binding with `primes` time derivatives.
+    fn bound(
+        &mut self,
+        binding: Binding,
+        name: &str,
+        primes: u8,
+        span: Span,
+        ctx: Ctx,
+    ) -> Option<ExprId> {
         if ctx == Ctx::Constant {
             let what = match binding {
                 Binding::Coord(_) => Some("a coordinate"),
+                Binding::State(_) => Some("a state"),
                 Binding::Let(_) => Some("a definition"),
+                Binding::Input(_) => Some("an input"),
                 Binding::Time => Some("time"),
                 _ => None,
             };
@@ -955,7 +1272,46 @@ impl Elaborator<'_> {
                     }
                 };
             }
+            Binding::State(i) => {
+                let s = &self.states[i];
+                return match primes {
+                    0 => Some(s.symbol),
+                    1 => Some(s.deriv),
+                    _ => {
+                        self.error(
+                            span,
+                            format!(
+                                "`{name}` is a state: it has only a first derivative `{name}'`"
+                            ),
+                            "too many primes",
+                        );
+                        None
+                    }
+                };
+            }
             Binding::Let(i) => self.lets[i].1,
+            Binding::Input(i) => {
+                let input = &self.inputs[i];
+                if self.opts.symbolic_inputs && primes == 0 {
+                    return Some(input.symbol);
+                }
+                input.value
+            }
+            Binding::Index(v) => {
+                if primes > 0 {
+                    self.error(
+                        span,
+                        format!("`{name}` is a loop variable: it has no time derivative"),
+                        "an integer",
+                    );
+                    return None;
+                }
+                return Some(self.pool.int(v));
+            }
+            Binding::Family(_) => {
+                self.error(span, format!("`{name}` is a family"), "needs an index");
+                return None;
+            }
             Binding::Failed => return None,
         };
         self.time_derivative(base, primes, name, span)
@@ -1016,14 +1372,37 @@ impl Elaborator<'_> {
             );
             return None;
         }
-        let dt = self
-            .dt
-            .as_mut()
-            .expect("time derivative is set before definitions");
-        for _ in 0..primes {
+        for k in 0..primes {
+            if k > 0 {
+                if let Some(s) = self.state_derivative_in(e) {
+                    self.error(
+                        span,
+                        format!("`{name}` with {primes} primes would need the derivative of `{s}'`"),
+                        "a second derivative through a state",
+                    )
+                    .help = Some("states have only a first derivative; name the expression with a `let` and write it out".into());
+                    return None;
+                }
+            }
+            let dt = self
+                .dt
+                .as_mut()
+                .expect("time derivative is set before definitions");
             e = dt.apply(&mut self.pool, e);
         }
         Some(e)
+    }
+}
+
+impl Elaborator<'_> {
+    /// Teach the time derivative that `symbol` moves as `value` does.
+    fn add_time_derivative(&mut self, symbol: ExprId, value: ExprId) {
+        let Some(dt) = self.dt.as_mut() else {
+            return;
+        };
+        let d = dt.apply(&mut self.pool, value);
+        self.dt_pairs.push((symbol, d));
+        self.dt = Some(TimeDerivative::new(self.time, self.dt_pairs.clone()));
     }
 }
 
@@ -1063,9 +1442,65 @@ fn binop_text(op: BinOp) -> &'static str {
 }
 
 const FUNCTIONS: &[&str] = &[
-    "sin", "cos", "tan", "exp", "log", "sqrt", "atan", "atan2", "tanh", "abs", "sign", "aint",
-    "min", "max",
+    "sin",
+    "cos",
+    "tan",
+    "exp",
+    "log",
+    "sqrt",
+    "atan",
+    "atan2",
+    "tanh",
+    "abs",
+    "sign",
+    "aint",
+    "min",
+    "max",
+    "sum",
+    "prod",
+    "dot",
+    "cross",
+    "norm",
+    "transpose",
+    "skew",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "rot",
+    "step",
+    "ramp",
+    "pulse",
+    "interp",
 ];
+
+/// An `output` statement, or one looped item of it.
+enum OutputStmt<'m> {
+    Items(&'m [ergon_syntax::OutputItem]),
+    Loop(&'m ergon_syntax::OutputLoop),
+}
+
+/// `a..b` for messages.
+fn range_text(r: (i64, i64)) -> String {
+    format!("{}..{}", r.0, r.1)
+}
+
+/// Column names `base[i,j]` for every element of `v` (`base` alone for a scalar). A name
+/// that already has subscripts (`p[2]`) gets the element's appended: `p[2,1]`.
+fn array_names(base: &str, v: &Val) -> Vec<String> {
+    if v.dims.is_empty() {
+        return vec![base.to_string()];
+    }
+    ranges::index_tuples(&v.dims)
+        .into_iter()
+        .map(|idx| match base.strip_suffix(']') {
+            Some(open) => {
+                let parts: Vec<String> = idx.iter().map(|i| i.to_string()).collect();
+                format!("{open},{}]", parts.join(","))
+            }
+            None => ranges::element_name(base, &idx),
+        })
+        .collect()
+}
 
 impl Model {
     /// Elaborate one expression in the model's scope (parameters, coordinates and their
@@ -1086,10 +1521,17 @@ impl Model {
         for (i, (name, _)) in self.lets.iter().enumerate() {
             scope.insert(name.clone(), (Binding::Let(i), Span::default()));
         }
+        for (i, input) in self.inputs.iter().enumerate() {
+            scope.insert(input.name.clone(), (Binding::Input(i), input.span));
+        }
+        for (i, s) in self.states.iter().enumerate() {
+            scope.insert(s.name.clone(), (Binding::State(i), s.span));
+        }
         let pairs: Vec<(ExprId, ExprId)> = self
             .coords
             .iter()
             .flat_map(|c| [(c.q, c.qd), (c.qd, c.qdd)])
+            .chain(self.states.iter().map(|s| (s.symbol, s.deriv)))
             .collect();
         let mut el = Elaborator {
             source: text,
@@ -1098,13 +1540,24 @@ impl Model {
             scope,
             params: self.params.clone(),
             coords: self.coords.clone(),
+            states: self.states.clone(),
+            rates: self.states.iter().map(|s| Some(s.rate)).collect(),
             lets: self.lets.clone(),
             declared_lets: HashMap::new(),
             declared_coords: HashMap::new(),
+            declared_inputs: HashSet::new(),
+            coord_family_failed: false,
             bool_lets: Default::default(),
             energies: self.energies.clone(),
             time: self.time,
-            dt: Some(TimeDerivative::new(self.time, pairs)),
+            dt: Some(TimeDerivative::new(self.time, pairs.clone())),
+            dt_pairs: pairs,
+            fams: Vec::new(),
+            param_values: HashMap::new(),
+            structural: HashSet::new(),
+            inputs: self.inputs.clone(),
+            opts: ElabOptions::default(),
+            expansion: 0,
         };
         let result = el.expr(&expr, Ctx::Output);
         self.pool = std::mem::take(&mut el.pool);

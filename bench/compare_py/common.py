@@ -1,0 +1,80 @@
+"""What every peer worker shares: the line protocol to the driver, repeated timing, states.
+
+A worker is one process per (tool, n). It prints one JSON object per line on stdout as each
+result is ready, so that the driver keeps what finished when it stops a worker at the time
+limit. The line ``{"event": "first_run_done"}`` marks the end of one full run (derivation,
+code generation, one simulation) so the driver can take the whole-process wall time of one
+run, interpreter start-up and imports included, without running the slow peers twice.
+"""
+
+import json
+import sys
+import time
+
+import numpy as np
+
+# m, l, g of ergon_engine::problems::nlink_pendulum.
+PARAMS = (1.0, 1.0, 9.81)
+
+
+def emit(**record):
+    """Send one result line to the driver."""
+    sys.stdout.write(json.dumps(record) + "\n")
+    sys.stdout.flush()
+
+
+def timed(fn):
+    """(result, seconds) of one call."""
+    start = time.perf_counter()
+    value = fn()
+    return value, time.perf_counter() - start
+
+
+def repeat(fn, first_seconds, repeats, budget, reset=None):
+    """Median seconds of `fn` over up to `repeats` runs (the first already done and timed).
+
+    Runs stop once the next would exceed `budget` seconds in total, so a slow peer is timed
+    once rather than pushed past the limit. `reset` runs before each call untimed (SymPy's
+    cache, which would otherwise make the second derivation a lookup).
+    """
+    times = [first_seconds]
+    while len(times) < repeats and sum(times) + first_seconds <= budget:
+        if reset is not None:
+            reset()
+        _, t = timed(fn)
+        times.append(t)
+    return float(np.median(times)), len(times)
+
+
+def read_points(path, n):
+    """States [q1..qn, q1'..qn'] at which the equations are compared, one per line."""
+    pts = np.loadtxt(path, ndmin=2)
+    if pts.shape[1] != 2 * n:
+        raise ValueError(f"{path}: {pts.shape[1]} columns, expected {2 * n}")
+    return pts
+
+
+def initial_state(n, q0):
+    """All links at q0 rad, at rest (as nlink_pendulum)."""
+    return np.concatenate([np.full(n, q0), np.zeros(n)])
+
+
+def worker_args(argv):
+    """The options every worker takes."""
+    import argparse
+
+    p = argparse.ArgumentParser()
+    p.add_argument("--n", type=int, required=True)
+    p.add_argument("--points", required=True)
+    p.add_argument("--rtol", type=float, default=1e-8)
+    p.add_argument("--atol", type=float, default=1e-10)
+    p.add_argument("--stop", type=float, default=10.0)
+    p.add_argument("--q0", type=float, default=0.2)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--budget", type=float, default=30.0,
+                   help="seconds of repetitions per phase beyond the first run")
+    p.add_argument("--whole-only", action="store_true",
+                   help="one full run, then exit (for whole-process timings)")
+    p.add_argument("--codegen-c", action="store_true",
+                   help="CasADi: also generate C and compile it with cc")
+    return p.parse_args(argv)

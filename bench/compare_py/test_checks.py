@@ -1,0 +1,95 @@
+"""Tests of the checks that stand between a timing and its ratio.
+
+    bench/.venv-compare/bin/python -m unittest discover -s bench/compare_py
+"""
+
+import json
+import os
+import tempfile
+import unittest
+
+import checks
+
+
+def ergon_entry(final, ref, evals):
+    return {"load_s": 1e-3, "derive_s": 1e-3, "codegen_s": 2e-3, "pipeline_s": 4e-3,
+            "whole_s": 5e-3, "whole_runs": 1, "tape_ops": 10, "evaluations": evals,
+            "reference_final": ref,
+            "simulate": {m: {"seconds": 1e-3, "steps": 10, "final": final}
+                         for m in ("dopri5", "dop853")}}
+
+
+EVALS = [{"mass": [2.0, 0.5, 0.5, 1.0], "f": [0.1, -8.0]}]
+
+
+class EquationCheck(unittest.TestCase):
+    def test_equal_equations_pass_and_give_the_ratio(self):
+        d = checks.equations_diff(EVALS, [{"mass": [2.0, 0.5, 0.5, 1.0], "f": [0.1, -8.0]}])
+        self.assertEqual(d, 0.0)
+
+    def test_a_sign_error_in_f_is_caught(self):
+        d = checks.equations_diff(EVALS, [{"mass": [2.0, 0.5, 0.5, 1.0], "f": [-0.1, 8.0]}])
+        self.assertAlmostEqual(d, 2.0)
+        self.assertGreater(d, checks.EQ_TOL)
+
+    def test_relative_for_large_entries(self):
+        big = [{"mass": [1e6], "f": [1e6]}]
+        d = checks.equations_diff(big, [{"mass": [1e6 * (1 + 1e-12)], "f": [1e6]}])
+        self.assertLess(d, checks.EQ_TOL)
+
+
+class PairRatios(unittest.TestCase):
+    def entry(self, peer_final, peer_f):
+        return {
+            "ergon": ergon_entry([0.0, 1.0], [0.0, 1.0], EVALS),
+            "sympy": {"finished": True, "derive": {"seconds": 2.0, "runs": 3},
+                      "codegen": {"seconds": 0.2}, "whole_s": 3.0, "whole_runs": 1,
+                      "evaluations": {"values": [{"mass": [2.0, 0.5, 0.5, 1.0], "f": peer_f}]},
+                      "simulate:DOP853": {"seconds": 0.5, "final": peer_final, "steps": 10},
+                      "simulate:RK45": {"seconds": 1.0, "final": peer_final, "steps": 50}},
+            "casadi": {"skipped": "skipped: > limit at n = 5"},
+        }
+
+    def test_ratios_only_after_agreement(self):
+        out = checks.evaluate_n(self.entry([0.0, 1.0 + 1e-7], [0.1, -8.0]), 1e-8)
+        self.assertAlmostEqual(out["derive"]["sympy"]["ratio"], 1000.0)
+        dop = next(r for r in out["simulate"] if r["peer_method"] == "DOP853")
+        self.assertAlmostEqual(dop["ratio"], 500.0)
+        self.assertIsNone(out["derive"]["casadi"]["ratio"])
+        self.assertEqual(out["derive"]["casadi"]["status"], "skipped: > limit at n = 5")
+
+    def test_disagreeing_final_state_has_no_ratio(self):
+        out = checks.evaluate_n(self.entry([0.0, 1.1], [0.1, -8.0]), 1e-8)
+        dop = next(r for r in out["simulate"] if r["peer_method"] == "DOP853")
+        self.assertEqual(dop["status"], "disagree")
+        self.assertIsNone(dop["ratio"])
+
+    def test_disagreeing_equations_have_no_derivation_ratio(self):
+        out = checks.evaluate_n(self.entry([0.0, 1.0], [0.1, 8.0]), 1e-8)
+        self.assertEqual(out["derive"]["sympy"]["status"], "disagree")
+        self.assertIsNone(out["derive"]["sympy"]["ratio"])
+        self.assertIsNone(out["codegen"]["sympy"]["codegen"]["ratio"])
+
+
+class Criterion(unittest.TestCase):
+    def test_reads_the_medians_of_the_rhs_group(self):
+        with tempfile.TemporaryDirectory() as d:
+            for fid, median in (("hand-written Rust (M, f only)", 100.0),
+                                ("ergon compiled (M, f only)", 120.0)):
+                path = os.path.join(d, "rhs nlink5", fid, "new")
+                os.makedirs(path)
+                with open(os.path.join(path, "benchmark.json"), "w") as f:
+                    json.dump({"group_id": "rhs nlink5", "function_id": fid}, f)
+                with open(os.path.join(path, "estimates.json"), "w") as f:
+                    json.dump({"median": {"point_estimate": median}}, f)
+            other = os.path.join(d, "derive+compile", "nlink", "new")
+            os.makedirs(other)
+            with open(os.path.join(other, "benchmark.json"), "w") as f:
+                json.dump({"group_id": "derive+compile", "function_id": "nlink"}, f)
+            got = checks.criterion_rhs(d)
+        self.assertEqual(got, {"hand-written Rust (M, f only)": 100.0,
+                               "ergon compiled (M, f only)": 120.0})
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,476 @@
+//! Everything a generator needs about one run, gathered once from the compiled model: names,
+//! values, the method as data (tableau and step rule) and the table's number format.
+
+use ergon_engine::lower::DiscKind;
+use ergon_engine::Compiled;
+use ergon_output::{Conversion, NumberFormat, PrintfSpec};
+use ergon_solve::{ErrorEstimate, ErrorNorm, Method, Settings, Tableau};
+use ergon_tape::Program;
+
+use crate::names::unique_identifiers;
+use crate::{EmitError, EmitOptions, Lang};
+
+/// The step-size rule of the run, as in `ergon_solve`'s driver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Control {
+    /// Fixed steps of `h`.
+    Fixed(f64),
+    /// Hairer's controller.
+    Modern,
+    /// The 1973 halve/double rule with its doubling threshold.
+    HalveDouble(f64),
+}
+
+impl Control {
+    /// The integer code the generated drivers switch on.
+    pub fn code(self) -> u8 {
+        match self {
+            Control::Fixed(_) => 0,
+            Control::Modern => 1,
+            Control::HalveDouble(_) => 2,
+        }
+    }
+}
+
+/// The printed number format, as the generated drivers take it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Fmt {
+    /// Fortran `Ew.d`.
+    FortranE { width: usize, decimals: usize },
+    /// A printf specification, with its precision resolved (C's default is 6).
+    Printf { spec: PrintfSpec, precision: usize },
+}
+
+impl Fmt {
+    /// The format as the user writes it.
+    pub fn describe(self) -> String {
+        match self {
+            Fmt::FortranE { width, decimals } => format!("E{width}.{decimals}"),
+            Fmt::Printf { spec, .. } => {
+                let flags: String = [
+                    (spec.left_align, '-'),
+                    (spec.plus_sign, '+'),
+                    (spec.space_sign, ' '),
+                    (spec.zero_pad, '0'),
+                    (spec.alternate, '#'),
+                ]
+                .iter()
+                .filter(|(on, _)| *on)
+                .map(|(_, c)| *c)
+                .collect();
+                let conv = match (spec.conversion, spec.upper) {
+                    (Conversion::Exp, false) => 'e',
+                    (Conversion::Exp, true) => 'E',
+                    (Conversion::Fixed, false) => 'f',
+                    (Conversion::Fixed, true) => 'F',
+                    (Conversion::General, false) => 'g',
+                    (Conversion::General, true) => 'G',
+                };
+                format!(
+                    "%{flags}{}{}{conv}",
+                    spec.width.map(|w| w.to_string()).unwrap_or_default(),
+                    spec.precision.map(|p| format!(".{p}")).unwrap_or_default()
+                )
+            }
+        }
+    }
+
+    /// The format as constants of the generated drivers.
+    pub fn constants(self) -> FmtConstants {
+        match self {
+            Fmt::FortranE { width, decimals } => FmtConstants {
+                fortran: true,
+                width: width as i64,
+                precision: decimals,
+                conv: 'e',
+                flags: [false; 5],
+                alt: false,
+            },
+            Fmt::Printf { spec, precision } => FmtConstants {
+                fortran: false,
+                width: spec.width.map_or(-1, |w| w as i64),
+                precision,
+                conv: match spec.conversion {
+                    Conversion::Exp => 'e',
+                    Conversion::Fixed => 'f',
+                    Conversion::General => 'g',
+                },
+                flags: [
+                    spec.upper,
+                    spec.left_align,
+                    spec.plus_sign,
+                    spec.space_sign,
+                    spec.zero_pad,
+                ],
+                alt: spec.alternate,
+            },
+        }
+    }
+}
+
+/// The number format as constants of a generated program.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FmtConstants {
+    /// Fortran `Ew.d` rather than printf.
+    pub fortran: bool,
+    /// Field width, -1 for none.
+    pub width: i64,
+    /// Decimals (`Ew.d`) or precision (printf).
+    pub precision: usize,
+    /// `e`, `f` or `g`.
+    pub conv: char,
+    /// upper, left, plus, space, zero.
+    pub flags: [bool; 5],
+    /// `#`.
+    pub alt: bool,
+}
+
+/// One run of one model, ready to be written in any language.
+pub(crate) struct Plan<'a> {
+    pub title: String,
+    pub source: String,
+    pub n: usize,
+    /// Coordinate names as written.
+    pub coords: Vec<String>,
+    /// State names as written: `q1`, …, `q1'`, ….
+    pub states: Vec<String>,
+    /// Parameter names as written, their identifiers and values.
+    pub params: Vec<(String, String, f64)>,
+    pub y0: Vec<f64>,
+    pub dynamics: &'a Program,
+    pub outputs: &'a Program,
+    pub need_accel: bool,
+    /// Per discontinuity: its kind code (0 sign, 1 strict comparison, 2 comparison, 3 aint)
+    /// and what switches, for comments.
+    pub discs: Vec<(u8, String)>,
+    pub method: Method,
+    pub notice: Option<String>,
+    pub tableau: &'static Tableau,
+    /// Error weights e (the error is h·Σ e_j k_j), if the tableau has them.
+    pub err_weights: Option<&'static [f64]>,
+    pub control: Control,
+    pub settings: Settings,
+    /// Column names: `t`, then the outputs as written.
+    pub columns: Vec<String>,
+    pub fmt: Fmt,
+    /// Equations as `ergon derive` prints them, for the header comment.
+    pub equations: Option<String>,
+}
+
+impl<'a> Plan<'a> {
+    pub fn new(c: &'a Compiled, opts: &EmitOptions) -> Result<Plan<'a>, EmitError> {
+        let (values, _sim, method, settings) = c.prepare(&opts.run)?;
+        settings
+            .validate()
+            .map_err(|e| EmitError::InvalidSettings(e.to_string()))?;
+        // `prepare` never sets these; a caller that does gets an error, not a silent change.
+        if settings.h_min.is_some() || settings.h_max.is_some() {
+            return Err(EmitError::InvalidSettings(
+                "generated programs do not support h_min or h_max".to_string(),
+            ));
+        }
+        let unsupported = || EmitError::UnsupportedMethod {
+            method: method.name(),
+        };
+        let tableau = method.tableau().ok_or_else(unsupported)?;
+        let err_weights = match tableau.error {
+            ErrorEstimate::None => None,
+            ErrorEstimate::Weights(e) => Some(e),
+            ErrorEstimate::Embedded(_) | ErrorEstimate::Dop853 { .. } => return Err(unsupported()),
+        };
+        // The same choice as the driver's: a fixed step or a method without an estimate
+        // runs fixed; otherwise the method's own rule (constants from method.rs).
+        let control = match (settings.fixed_step, err_weights, method) {
+            (Some(h), _, _) => Control::Fixed(h),
+            (None, None, _) => Control::Fixed(settings.print_interval / 10.0),
+            (None, Some(_), Method::Dopri5) => Control::Modern,
+            (None, Some(_), Method::Leans(1..=4)) => Control::HalveDouble(1.0 / 64.0),
+            (None, Some(_), Method::Leans(_)) => Control::HalveDouble(0.02),
+            _ => return Err(unsupported()),
+        };
+        let model = &c.model;
+        if !model.states.is_empty() {
+            // The generated drivers integrate y = [q, q'] only.
+            return Err(EmitError::UnsupportedModel(format!(
+                "first-order states (`{}`)",
+                model.states[0].name
+            )));
+        }
+        let n = model.coords.len();
+        let pnames: Vec<String> = model.params.iter().map(|p| p.name.clone()).collect();
+        let ids = unique_identifiers("p_", &pnames);
+        let params = pnames
+            .into_iter()
+            .zip(ids)
+            .zip(&values.params)
+            .map(|((name, id), &v)| (name, id, v))
+            .collect();
+        let mut y0 = values.x0.clone();
+        y0.extend_from_slice(&values.v0);
+        let discs = c
+            .discs()
+            .iter()
+            .map(|d| {
+                let code = match d.kind {
+                    DiscKind::Sign => 0,
+                    DiscKind::Bool { strict: true } => 1,
+                    DiscKind::Bool { strict: false } => 2,
+                    DiscKind::Trunc => 3,
+                };
+                (code, d.what.clone())
+            })
+            .collect();
+        let title = if model.title.is_empty() {
+            std::path::Path::new(&opts.source_name)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        } else {
+            model.title.clone()
+        };
+        let mut columns = vec!["t".to_string()];
+        columns.extend(model.outputs.iter().map(|o| o.name.clone()));
+        if let Some(names) = opts
+            .column_names
+            .as_ref()
+            .filter(|n| n.len() == columns.len())
+        {
+            columns.clone_from(names);
+        }
+        let fmt = reduce_format(opts.format.unwrap_or_default());
+        Ok(Plan {
+            title,
+            source: opts.source_name.clone(),
+            n,
+            coords: model.coords.iter().map(|c| c.name.clone()).collect(),
+            states: model.state_names(),
+            params,
+            y0,
+            dynamics: c.dynamics_program(),
+            outputs: c.output_program(),
+            need_accel: c.outputs_need_accel(),
+            discs,
+            method,
+            notice: method.notice(),
+            tableau,
+            err_weights,
+            control,
+            settings,
+            columns,
+            fmt,
+            equations: opts.equations.clone(),
+        })
+    }
+
+    /// Number of mass-matrix entries (packed upper triangle).
+    pub fn n_mass(&self) -> usize {
+        self.n * (self.n + 1) / 2
+    }
+
+    /// Number of frozen discontinuities (modes and guards).
+    pub fn n_guards(&self) -> usize {
+        self.discs.len()
+    }
+
+    /// The error-norm code of the drivers: 0 mixed, 1 REL, 2 ABS.
+    pub fn norm_code(&self) -> u8 {
+        match self.settings.norm {
+            ErrorNorm::Mixed => 0,
+            ErrorNorm::Rel => 1,
+            ErrorNorm::Abs => 2,
+        }
+    }
+
+    /// The doubling threshold of the halve/double rule (0 when unused).
+    pub fn double_below(&self) -> f64 {
+        match self.control {
+            Control::HalveDouble(d) => d,
+            _ => 0.0,
+        }
+    }
+
+    /// The fixed step (0 when the step is controlled).
+    pub fn fixed_step(&self) -> f64 {
+        match self.control {
+            Control::Fixed(h) => h,
+            _ => 0.0,
+        }
+    }
+
+    /// The tableau's `a` as a full stages×stages row-major matrix (zeros on and above the
+    /// diagonal).
+    pub fn a_full(&self) -> Vec<f64> {
+        let s = self.tableau.stages();
+        let mut a = vec![0.0; s * s];
+        for (i, row) in self.tableau.a.iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                a[i * s + j] = v;
+            }
+        }
+        a
+    }
+
+    /// The error weights, or zeros for a method without an estimate.
+    pub fn e_full(&self) -> Vec<f64> {
+        match self.err_weights {
+            Some(e) => e.to_vec(),
+            None => vec![0.0; self.tableau.stages()],
+        }
+    }
+
+    /// Human-readable description of the method and settings, for the header comment.
+    pub fn settings_lines(&self) -> Vec<String> {
+        let s = &self.settings;
+        let mut v = vec![format!(
+            "method {} ({}){}",
+            self.method.name(),
+            self.tableau.name,
+            match self.control {
+                Control::Fixed(h) => format!(", fixed step {h:?}"),
+                Control::Modern => ", Hairer's step-size controller".to_string(),
+                Control::HalveDouble(d) => format!(
+                    ", LEANS halve/double rule (double when every error <= {d:?} of its tolerance)"
+                ),
+            }
+        )];
+        if let Some(n) = &self.notice {
+            v.push(format!("note: {n}"));
+        }
+        v.push(format!(
+            "start {:?}, stop {:?}, print every {:?}",
+            s.t0, s.t1, s.print_interval
+        ));
+        if self.control != Control::Fixed(self.fixed_step()) {
+            let norm = match s.norm {
+                ErrorNorm::Mixed => format!(
+                    "mixed: atol + rtol*|y|, rtol {:?}, atol {:?}",
+                    s.rtol, s.atol
+                ),
+                ErrorNorm::Rel => format!("REL: rtol*|y|, rtol {:?}", s.rtol),
+                ErrorNorm::Abs => format!("ABS: atol {:?}", s.atol),
+            };
+            v.push(format!("error measure {norm}"));
+            if let (Control::HalveDouble(_), Some(m)) = (self.control, s.nmax) {
+                v.push(format!("NMAX {m}: no step below print/{m}"));
+            }
+        }
+        v.push(format!("table format {}", self.fmt.describe()));
+        v
+    }
+}
+
+fn reduce_format(f: NumberFormat) -> Fmt {
+    match f {
+        NumberFormat::FortranE { width, decimals } => Fmt::FortranE { width, decimals },
+        NumberFormat::Printf(spec) => Fmt::Printf {
+            spec,
+            precision: spec.precision.unwrap_or(6),
+        },
+    }
+}
+
+impl Plan<'_> {
+    /// The header comment's lines (without comment markers).
+    pub fn header_lines(&self, lang: Lang) -> Vec<String> {
+        let mut v = vec![
+            format!("Generated by Ergon from {}.", self.source),
+            format!("Model: {}", self.title),
+            String::new(),
+            format!(
+                "Coordinates q = [{}]; parameters {}.",
+                self.coords.join(", "),
+                if self.params.is_empty() {
+                    "none".to_string()
+                } else {
+                    self.params
+                        .iter()
+                        .map(|(n, _, v)| format!("{n} = {v:?}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                }
+            ),
+            "The program solves Lagrange's equations M(q, q', t) q'' = f(q, q', t) in first-order"
+                .to_string(),
+            "form y = [q, q'], y' = [q', M^-1 f]: each evaluation computes M (symmetric) and f"
+                .to_string(),
+            "from the compiled tape and solves for q'' (Cholesky, LU when M is not definite)."
+                .to_string(),
+        ];
+        if !self.discs.is_empty() {
+            v.push(format!(
+                "{} discontinuous term(s) are frozen between located switches: {}.",
+                self.discs.len(),
+                self.discs
+                    .iter()
+                    .map(|(_, w)| w.as_str())
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ));
+        }
+        if let Some(eq) = &self.equations {
+            v.push(String::new());
+            v.extend(eq.lines().map(str::to_string));
+        }
+        v.push(String::new());
+        v.extend(self.settings_lines());
+        v.push(String::new());
+        let (build, run) = match lang {
+            Lang::C => ("cc -O2 prog.c -o prog -lm", "./prog"),
+            Lang::Fortran => (
+                "gfortran -O2 prog.f90 -o prog   (also writes model.mod and runtime.mod)",
+                "./prog",
+            ),
+            Lang::Rust => ("rustc -O prog.rs -o prog", "./prog"),
+            Lang::Python => ("(nothing to build)", "python3 prog.py"),
+        };
+        v.push(format!("Build: {build}"));
+        v.push(format!(
+            "Run:   {run}           (add --full for every number with 17 significant digits)"
+        ));
+        v
+    }
+
+    /// What output `k` of the dynamics program is, for comments.
+    pub fn dyn_output_name(&self, k: usize) -> String {
+        let (nm, n) = (self.n_mass(), self.n);
+        if k < nm {
+            let (mut i, mut start) = (0, 0);
+            while start + (n - i) <= k {
+                start += n - i;
+                i += 1;
+            }
+            let j = i + (k - start);
+            format!("M[{}, {}]", self.coords[i], self.coords[j])
+        } else if k < nm + n {
+            format!("f[{}]", self.coords[k - nm])
+        } else {
+            format!("guard of {}", self.discs[k - nm - n].1)
+        }
+    }
+
+    /// Parameter identifiers, in order.
+    pub fn param_ids(&self) -> Vec<String> {
+        self.params.iter().map(|(_, id, _)| id.clone()).collect()
+    }
+
+    /// What an input slot holds, for comments.
+    pub fn slot_text(&self, slot: &crate::insts::Slot) -> String {
+        use crate::insts::Slot;
+        match *slot {
+            Slot::Time => "t".to_string(),
+            Slot::State(i) => self.states[i].clone(),
+            Slot::Accel(i) => format!("{}''", self.coords[i]),
+            Slot::Param(i) => self.params[i].0.clone(),
+            Slot::Mode(i) => format!("mode of {}", self.discs[i].1),
+        }
+    }
+
+    /// The slots of the dynamics program (`accel` false) or the output program.
+    pub fn slots<'p>(&self, ids: &'p [String], accel: bool) -> crate::insts::Slots<'p> {
+        crate::insts::Slots {
+            n: self.n,
+            params: ids,
+            accel,
+        }
+    }
+}

@@ -1,0 +1,300 @@
+/* ======================================================================================
+ * Runtime: the same algorithms as Ergon's integrator (crate ergon-solve), step for step:
+ * one explicit Runge-Kutta step driven by the tableau above, print-time landing, the
+ * step-size rule of the method, and location of mode switches on the guards.
+ * ====================================================================================== */
+
+static double modes[NGA];   /* modes of the frozen discontinuities during integration */
+static double amodes[NGA];  /* modes of the separate evaluation of q'' at print times */
+static double dyn_out[NDYN];
+static int full_precision = 0;
+
+/* ---- The first-order system y' = [q', M^-1 f] ------------------------------------- */
+
+static void print_table(void);
+
+/* Prints the rows computed so far, then why the run stopped; exit status 2. */
+static void fail(double t, const double *y, const char *what) {
+    print_table();
+    fprintf(stderr, "error: the simulation failed: %s at t = %.17g (", what, t);
+    for (int i = 0; i < NY; i++)
+        fprintf(stderr, "%s%s = %.17g", i ? ", " : "", STATE_NAMES[i], y[i]);
+    fprintf(stderr, ")\n");
+    exit(2);
+}
+
+static double mode_of(int kind, double g) {
+    switch (kind) {
+    case 0: return g >= 0.0 ? 1.0 : -1.0;   /* sign: +1 at zero, as Fortran SIGN */
+    case 1: return g > 0.0 ? 1.0 : 0.0;     /* strict comparison */
+    case 2: return g >= 0.0 ? 1.0 : 0.0;    /* comparison */
+    default: return trunc(g);               /* aint */
+    }
+}
+
+/* Distance from the switching surface: >= 0 while the mode holds. */
+static double distance(int kind, double mode, double g) {
+    double lo, hi;
+    switch (kind) {
+    case 0: return mode * g;
+    case 1: case 2: return mode == 1.0 ? g : -g;
+    default:
+        if (mode > 0.0) { lo = mode; hi = mode + 1.0; }
+        else if (mode < 0.0) { lo = mode - 1.0; hi = mode; }
+        else { lo = -1.0; hi = 1.0; }
+        return fmin(g - lo, hi - g);
+    }
+}
+
+/* Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is positive
+ * definite, otherwise LU with partial pivoting. Returns 0, or 1 when M is singular. */
+static int solve_mass(const double *mu, double *f) {
+    static double a[N * N], b[N];
+    static int piv[N];
+    int k = 0;
+    for (int i = 0; i < N; i++)
+        for (int j = i; j < N; j++) { a[i * N + j] = mu[k]; a[j * N + i] = mu[k]; k++; }
+    for (int i = 0; i < N; i++) if (!isfinite(f[i])) return 1;
+    int spd = 1;
+    for (int j = 0; j < N && spd; j++) {
+        for (int kk = 0; kk < j; kk++) {
+            double factor = a[j * N + kk];
+            for (int i = j; i < N; i++) a[i * N + j] -= factor * a[i * N + kk];
+        }
+        double diag = a[j * N + j];
+        if (diag > 0.0) {
+            double d = sqrt(diag);
+            a[j * N + j] = d;
+            for (int i = j + 1; i < N; i++) a[i * N + j] /= d;
+        } else spd = 0;
+    }
+    if (spd) {
+        for (int i = 0; i < N; i++) {              /* L z = f */
+            f[i] /= a[i * N + i];
+            for (int r = i + 1; r < N; r++) f[r] -= a[r * N + i] * f[i];
+        }
+        for (int i = N - 1; i >= 0; i--) {         /* L^T x = z */
+            double s = 0.0;
+            for (int r = i + 1; r < N; r++) s += a[r * N + i] * f[r];
+            f[i] = (f[i] - s) / a[i * N + i];
+        }
+    } else {
+        k = 0;
+        for (int i = 0; i < N; i++)
+            for (int j = i; j < N; j++) { a[i * N + j] = mu[k]; a[j * N + i] = mu[k]; k++; }
+        for (int i = 0; i < N; i++) {
+            int p = i;
+            for (int r = i + 1; r < N; r++) if (fabs(a[r * N + i]) > fabs(a[p * N + i])) p = r;
+            piv[i] = p;
+            if (p != i)
+                for (int c = 0; c < N; c++) { double s = a[i * N + c]; a[i * N + c] = a[p * N + c]; a[p * N + c] = s; }
+            double d = a[i * N + i];
+            if (d == 0.0) return 1;
+            for (int r = i + 1; r < N; r++) {
+                double l = a[r * N + i] / d;
+                a[r * N + i] = l;
+                for (int c = i + 1; c < N; c++) a[r * N + c] -= l * a[i * N + c];
+            }
+        }
+        for (int i = 0; i < N; i++) b[i] = f[i];
+        for (int i = 0; i < N; i++) { double s = b[i]; b[i] = b[piv[i]]; b[piv[i]] = s; }
+        for (int i = 0; i < N; i++)
+            for (int r = i + 1; r < N; r++) b[r] -= a[r * N + i] * b[i];
+        for (int i = N - 1; i >= 0; i--) {
+            for (int c = i + 1; c < N; c++) b[i] -= a[i * N + c] * b[c];
+            b[i] /= a[i * N + i];
+        }
+        for (int i = 0; i < N; i++) f[i] = b[i];
+    }
+    for (int i = 0; i < N; i++) if (!isfinite(f[i])) return 1;
+    return 0;
+}
+
+/* y' at (t, y) with the modes md; 0 on success, else 1 with a message in msg. */
+static int rhs_with(double t, const double *y, double *dy, const double *md, char *msg) {
+    dynamics(t, y, md, dyn_out);
+    for (int i = 0; i < N; i++) { dy[i] = y[N + i]; dy[N + i] = dyn_out[NM + i]; }
+    int k = 0;
+    for (int i = 0; i < N; i++)
+        for (int j = i; j < N; j++, k++)
+            if (!isfinite(dyn_out[k])) {
+                sprintf(msg, "the mass matrix entry M[%s, %s] is %g", STATE_NAMES[i], STATE_NAMES[j], dyn_out[k]);
+                return 1;
+            }
+    for (int i = 0; i < N; i++)
+        if (!isfinite(dyn_out[NM + i])) {
+            sprintf(msg, "the right-hand side of the equation of `%s` (forces and velocity terms) is %g",
+                    STATE_NAMES[i], dyn_out[NM + i]);
+            return 1;
+        }
+    if (solve_mass(dyn_out, dy + N)) { strcpy(msg, "the mass matrix is singular"); return 1; }
+    return 0;
+}
+
+static long long rhs_evals = 0;
+
+/* y' for the integrator: a failure stops the program, as it stops `ergon run`. */
+static void eval_rhs(double t, const double *y, double *dy) {
+    char msg[512];
+    rhs_evals++;
+    if (rhs_with(t, y, dy, modes, msg)) fail(t, y, msg);
+    for (int i = 0; i < NY; i++)
+        if (!isfinite(dy[i])) fail(t, y, "a derivative is not a finite number");
+}
+
+static void guards(double t, const double *y, double *g) {
+    dynamics(t, y, modes, dyn_out);
+    for (int i = 0; i < NG; i++) g[i] = distance(DISC_KIND[i], modes[i], dyn_out[NM + N + i]);
+}
+
+/* A guard may depend on the modes of terms nested inside it, so settle them in turn. */
+static void update_modes(double t, const double *y, double *md) {
+    int rounds = NG < 8 ? NG : 8;
+    for (int r = 0; r <= rounds; r++) {
+        int changed = 0;
+        dynamics(t, y, md, dyn_out);
+        for (int i = 0; i < NG; i++) {
+            double m = mode_of(DISC_KIND[i], dyn_out[NM + N + i]);
+            if (md[i] != m) { md[i] = m; changed = 1; }
+        }
+        if (!changed) return;
+    }
+}
+
+/* ---- The Runge-Kutta engine --------------------------------------------------------- */
+
+static double K[NST][NY];   /* stage derivatives; K[0] = f(t, y) */
+static double ytmp[NY], y_new[NY], err[NY];
+
+/* One step of size h from (t, y); K[0] must hold f(t, y). */
+static void rk_step(double t, const double *y, double h) {
+    for (int i = 1; i < NST; i++) {
+        for (int c = 0; c < NY; c++) ytmp[c] = y[c];
+        for (int j = 0; j < i; j++) {
+            double a = TAB_A[i * NST + j];
+            if (a != 0.0) for (int c = 0; c < NY; c++) ytmp[c] += h * a * K[j][c];
+        }
+        eval_rhs(t + TAB_C[i] * h, ytmp, K[i]);
+    }
+    for (int c = 0; c < NY; c++) y_new[c] = y[c];
+    for (int j = 0; j < NST; j++)
+        if (TAB_B[j] != 0.0) for (int c = 0; c < NY; c++) y_new[c] += h * TAB_B[j] * K[j][c];
+    for (int c = 0; c < NY; c++)
+        if (!isfinite(y_new[c])) fail(t + h, y_new, "the new state is not a finite number");
+    for (int c = 0; c < NY; c++) err[c] = 0.0;
+    for (int j = 0; j < NST; j++)
+        if (TAB_E[j] != 0.0) for (int c = 0; c < NY; c++) err[c] += h * TAB_E[j] * K[j][c];
+}
+
+/* ---- Error measures and step-size rules ---------------------------------------------- */
+
+static void tolerances(const double *y, const double *yn, double *tol) {
+    double big = 1.0;
+    for (int i = 0; i < NY; i++) { big = fmax(big, fabs(y[i])); }
+    for (int i = 0; i < NY; i++) { big = fmax(big, fabs(yn[i])); }
+    double floor_ = 1e-10 * big;
+    for (int i = 0; i < NY; i++) {
+        double mag = fmax(fabs(y[i]), fabs(yn[i]));
+        if (NORM == 0) tol[i] = fmax(ATOL + RTOL * mag, RTOL * floor_);
+        else if (NORM == 1) tol[i] = RTOL * fmax(mag, floor_);
+        else tol[i] = ATOL;
+    }
+}
+
+static double rms_ratio(const double *e, const double *tol) {
+    double s = 0.0;
+    for (int i = 0; i < NY; i++) { double r = e[i] / tol[i]; s += r * r; }
+    return sqrt(s / (double)(NY > 0 ? NY : 1));
+}
+
+static double max_ratio(const double *e, const double *tol) {
+    double m = 0.0;
+    for (int i = 0; i < NY; i++) m = fmax(m, fabs(e[i]) / tol[i]);
+    return m;
+}
+
+static double modern_factor(double ratio) {
+    if (ratio <= 0.0) return 10.0;
+    double fac = 0.9 * pow(ratio, -(1.0 / (double)(ERR_ORDER + 1)));
+    return fac < 0.2 ? 0.2 : (fac > 10.0 ? 10.0 : fac);
+}
+
+/* ---- The driver ---------------------------------------------------------------------- */
+
+static double t_cur, y_cur[NY], h_prop, tol_[NY];
+static int k1_valid = 0, rejected_last = 0, small_switches = 0;
+static double g_cur[NGA], g_new[NGA], g_tmp[NGA], last_switch = -INFINITY;
+static long long steps = 0, rejected = 0;
+
+static void step_too_small(double h) {
+    char msg[128];
+    sprintf(msg, "the step size fell to %.3e: the solution may be singular there", h);
+    fail(t_cur, y_cur, msg);
+}
+
+static int too_small(double h) { return h < 1e-14 * fmax(fabs(t_cur), 1.0); }
+
+static void ensure_k1(void) {
+    if (!k1_valid) { eval_rhs(t_cur, y_cur, K[0]); k1_valid = 1; }
+}
+
+static double h_cap(void) { return CONTROL == 2 ? PRINT : T1 - T0; }
+
+/* Hairer's starting step (HNW I, II.4). */
+static double initial_step(void) {
+    static double y1[NY], f1[NY], diff[NY];
+    if (CONTROL == 0) return H_FIXED;
+    if (CONTROL == 2) return h_cap();
+    ensure_k1();
+    tolerances(y_cur, y_cur, tol_);
+    double d0 = rms_ratio(y_cur, tol_), d1 = rms_ratio(K[0], tol_);
+    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    h0 = fmin(h0, h_cap());
+    for (int i = 0; i < NY; i++) y1[i] = y_cur[i] + h0 * K[0][i];
+    eval_rhs(t_cur + h0, y1, f1);
+    for (int i = 0; i < NY; i++) diff[i] = (f1[i] - K[0][i]) / h0;
+    double d2 = rms_ratio(diff, tol_);
+    double dm = fmax(d1, d2);
+    double h1 = dm <= 1e-15 ? fmax(h0 * 1e-3, 1e-6) : pow(0.01 / dm, 1.0 / (double)(ERR_ORDER + 1));
+    return fmin(fmin(100.0 * h0, h1), h_cap());
+}
+
+/* The step-size rule applied to the step just taken; 1 when it is accepted. */
+static int accept_or_reject(double h, int clipped) {
+    if (CONTROL == 0) return 1;
+    tolerances(y_cur, y_new, tol_);
+    if (CONTROL == 1) {
+        double ratio = rms_ratio(err, tol_);
+        double fac = modern_factor(ratio);
+        if (ratio <= 1.0) {
+            if (rejected_last) fac = fmin(fac, 1.0);
+            double h_new = fmin(h * fac, h_cap());
+            /* A clipped step says nothing against the longer proposal unless it asks for less. */
+            h_prop = (clipped && fac >= 1.0) ? fmax(h_prop, h_new) : h_new;
+            rejected_last = 0;
+            return 1;
+        }
+        rejected++;
+        rejected_last = 1;
+        double h_new = h * fac;
+        if (too_small(h_new)) step_too_small(h_new);
+        h_prop = h_new;
+        return 0;
+    }
+    /* The LEANS halve/double rule, never below print/NMAX. */
+    double ratio = max_ratio(err, tol_);
+    double fl = NMAX > 0.0 ? PRINT / NMAX : 0.0;
+    if (ratio > 1.0) {
+        if (NMAX > 0.0 && h <= fl * (1.0 + 1e-9)) return 1;
+        rejected++;
+        double h_new = 0.5 * h;
+        if (NMAX > 0.0) h_new = fmax(h_new, fl);
+        if (too_small(h_new)) step_too_small(h_new);
+        h_prop = h_new;
+        return 0;
+    }
+    double next = ratio <= DOUBLE_BELOW ? fmin(2.0 * h, h_cap()) : h;
+    h_prop = clipped ? fmax(h_prop, next) : next;
+    return 1;
+}
+

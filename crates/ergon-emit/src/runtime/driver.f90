@@ -1,0 +1,516 @@
+! ======================================================================================
+! Runtime: the same algorithms as Ergon's integrator (crate ergon-solve), step for step:
+! one explicit Runge-Kutta step driven by the tableau above, print-time landing, the
+! step-size rule of the method, and location of mode switches on the guards.
+! ======================================================================================
+module runtime
+  use, intrinsic :: iso_fortran_env, only: error_unit, output_unit
+  use, intrinsic :: ieee_arithmetic
+  use model
+  implicit none
+  private
+  public :: simulate
+
+  real(dp) :: modes(nga) = 0.0_dp    ! modes of the frozen discontinuities during integration
+  real(dp) :: amodes(nga) = 0.0_dp   ! modes of the separate evaluation of q'' at print times
+  real(dp) :: kst(ny, nst)           ! stage derivatives; kst(:, 1) = f(t, y)
+  real(dp) :: y_new(ny), err(ny), tol_(ny)
+  real(dp) :: t_cur, y_cur(ny), h_prop
+  logical :: k1_valid = .false., rejected_last = .false.
+  real(dp) :: g_cur(nga) = 0.0_dp, g_new(nga) = 0.0_dp
+  real(dp) :: last_switch
+  integer :: small_switches = 0
+  integer(8) :: steps = 0, rejected = 0, rhs_evals = 0
+  logical :: full_precision = .false.
+  real(dp), allocatable :: rows(:, :)   ! one column per print time: t, then the outputs
+  integer :: n_rows = 0
+  ! The Hermite interpolant of the step being searched for a switch.
+  real(dp) :: herm_t0, herm_h, herm_y0(ny), herm_f0(ny), herm_y1(ny), herm_f1(ny)
+
+contains
+
+  ! ---- Small utilities ---------------------------------------------------------------
+
+  ! Rust's f64::max and f64::min: the other operand when one is NaN.
+  pure real(dp) function fmax2(a, b)
+    real(dp), intent(in) :: a, b
+    if (ieee_is_nan(a)) then
+      fmax2 = b
+    else if (ieee_is_nan(b)) then
+      fmax2 = a
+    else if (a > b) then
+      fmax2 = a
+    else
+      fmax2 = b
+    end if
+  end function fmax2
+
+  pure real(dp) function fmin2(a, b)
+    real(dp), intent(in) :: a, b
+    if (ieee_is_nan(a)) then
+      fmin2 = b
+    else if (ieee_is_nan(b)) then
+      fmin2 = a
+    else if (a < b) then
+      fmin2 = a
+    else
+      fmin2 = b
+    end if
+  end function fmin2
+
+  function num(x) result(s)
+    real(dp), intent(in) :: x
+    character(len=:), allocatable :: s
+    character(len=40) :: buf
+    write (buf, '(es24.16e3)') x
+    s = trim(adjustl(buf))
+  end function num
+
+  subroutine fail(t, y, what)
+    real(dp), intent(in) :: t, y(ny)
+    character(len=*), intent(in) :: what
+    integer :: i
+    call print_table()
+    write (error_unit, '(a)', advance='no') 'error: the simulation failed: '//what//' at t = '//num(t)//' ('
+    do i = 1, ny
+      if (i > 1) write (error_unit, '(a)', advance='no') ', '
+      write (error_unit, '(a)', advance='no') trim(state_names(i))//' = '//num(y(i))
+    end do
+    write (error_unit, '(a)') ')'
+    error stop 2
+  end subroutine fail
+
+  ! ---- The first-order system y' = [q', M^-1 f] -------------------------------------
+
+  real(dp) function mode_of(kind, g)
+    integer, intent(in) :: kind
+    real(dp), intent(in) :: g
+    select case (kind)
+    case (0)   ! sign: +1 at zero, as Fortran SIGN
+      mode_of = merge(1.0_dp, -1.0_dp, g >= 0.0_dp)
+    case (1)   ! strict comparison
+      mode_of = merge(1.0_dp, 0.0_dp, g > 0.0_dp)
+    case (2)   ! comparison
+      mode_of = merge(1.0_dp, 0.0_dp, g >= 0.0_dp)
+    case default   ! aint
+      mode_of = aint(g)
+    end select
+  end function mode_of
+
+  ! Distance from the switching surface: >= 0 while the mode holds.
+  real(dp) function distance(kind, mode, g)
+    integer, intent(in) :: kind
+    real(dp), intent(in) :: mode, g
+    real(dp) :: lo, hi
+    select case (kind)
+    case (0)
+      distance = mode * g
+    case (1, 2)
+      distance = merge(g, -g, mode == 1.0_dp)
+    case default
+      if (mode > 0.0_dp) then
+        lo = mode; hi = mode + 1.0_dp
+      else if (mode < 0.0_dp) then
+        lo = mode - 1.0_dp; hi = mode
+      else
+        lo = -1.0_dp; hi = 1.0_dp
+      end if
+      distance = fmin2(g - lo, hi - g)
+    end select
+  end function distance
+
+  subroutine fill(mu, a)
+    real(dp), intent(in) :: mu(:)
+    real(dp), intent(out) :: a(n, n)
+    integer :: i, j, k
+    k = 1
+    do i = 1, n
+      do j = i, n
+        a(i, j) = mu(k); a(j, i) = mu(k)
+        k = k + 1
+      end do
+    end do
+  end subroutine fill
+
+  ! Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is positive
+  ! definite, otherwise LU with partial pivoting. ok is false when M is singular.
+  subroutine solve_mass(mu, x, ok)
+    real(dp), intent(in) :: mu(:)
+    real(dp), intent(inout) :: x(n)
+    logical, intent(out) :: ok
+    real(dp) :: a(n, n), row(n), factor, diag, d, s, l
+    integer :: i, j, kk, r, c, p, piv(n)
+    logical :: spd
+    ok = .false.
+    call fill(mu, a)
+    if (any(.not. ieee_is_finite(x))) return
+    spd = .true.
+    do j = 1, n
+      do kk = 1, j - 1
+        factor = a(j, kk)
+        do i = j, n
+          a(i, j) = a(i, j) - factor * a(i, kk)
+        end do
+      end do
+      diag = a(j, j)
+      if (diag > 0.0_dp) then
+        d = sqrt(diag)
+        a(j, j) = d
+        do i = j + 1, n
+          a(i, j) = a(i, j) / d
+        end do
+      else
+        spd = .false.
+        exit
+      end if
+    end do
+    if (spd) then
+      do i = 1, n                      ! L z = f
+        x(i) = x(i) / a(i, i)
+        do r = i + 1, n
+          x(r) = x(r) - a(r, i) * x(i)
+        end do
+      end do
+      do i = n, 1, -1                  ! L^T x = z
+        s = 0.0_dp
+        do r = i + 1, n
+          s = s + a(r, i) * x(r)
+        end do
+        x(i) = (x(i) - s) / a(i, i)
+      end do
+    else
+      call fill(mu, a)
+      do i = 1, n
+        p = i
+        do r = i + 1, n
+          if (abs(a(r, i)) > abs(a(p, i))) p = r
+        end do
+        piv(i) = p
+        if (p /= i) then
+          row = a(i, :); a(i, :) = a(p, :); a(p, :) = row
+        end if
+        d = a(i, i)
+        if (d == 0.0_dp) return
+        do r = i + 1, n
+          l = a(r, i) / d
+          a(r, i) = l
+          do c = i + 1, n
+            a(r, c) = a(r, c) - l * a(i, c)
+          end do
+        end do
+      end do
+      do i = 1, n
+        s = x(i); x(i) = x(piv(i)); x(piv(i)) = s
+      end do
+      do i = 1, n
+        do r = i + 1, n
+          x(r) = x(r) - a(r, i) * x(i)
+        end do
+      end do
+      do i = n, 1, -1
+        do c = i + 1, n
+          x(i) = x(i) - a(i, c) * x(c)
+        end do
+        x(i) = x(i) / a(i, i)
+      end do
+    end if
+    ok = all(ieee_is_finite(x))
+  end subroutine solve_mass
+
+  ! y' at (t, y) with the modes md; msg is empty on success, else says why there is none.
+  subroutine rhs_with(t, y, dy, md, msg)
+    real(dp), intent(in) :: t, y(ny), md(nga)
+    real(dp), intent(out) :: dy(ny)
+    character(len=:), allocatable, intent(out) :: msg
+    real(dp) :: out(ndyn + 1), x(n)
+    integer :: i, j, k
+    logical :: ok
+    msg = ''
+    call dynamics(t, y, md, out)
+    k = 1
+    do i = 1, n
+      do j = i, n
+        if (.not. ieee_is_finite(out(k))) then
+          msg = 'the mass matrix entry M['//trim(state_names(i))//', '//trim(state_names(j))//'] is '//num(out(k))
+          return
+        end if
+        k = k + 1
+      end do
+    end do
+    do i = 1, n
+      if (.not. ieee_is_finite(out(nm + i))) then
+        msg = 'the right-hand side of the equation of `'//trim(state_names(i))// &
+              '` (forces and velocity terms) is '//num(out(nm + i))
+        return
+      end if
+    end do
+    x = out(nm + 1:nm + n)
+    call solve_mass(out(1:nm), x, ok)
+    if (.not. ok) then
+      msg = 'the mass matrix is singular'
+      return
+    end if
+    dy(1:n) = y(n + 1:ny)
+    dy(n + 1:ny) = x
+  end subroutine rhs_with
+
+  ! y' for the integrator: a failure stops the program, as it stops `ergon run`.
+  subroutine eval_rhs(t, y, dy)
+    real(dp), intent(in) :: t, y(ny)
+    real(dp), intent(out) :: dy(ny)
+    character(len=:), allocatable :: msg
+    rhs_evals = rhs_evals + 1
+    call rhs_with(t, y, dy, modes, msg)
+    if (len(msg) > 0) call fail(t, y, msg)
+    if (any(.not. ieee_is_finite(dy))) call fail(t, y, 'a derivative is not a finite number')
+  end subroutine eval_rhs
+
+  subroutine guards(t, y, g)
+    real(dp), intent(in) :: t, y(ny)
+    real(dp), intent(out) :: g(nga)
+    real(dp) :: out(ndyn + 1)
+    integer :: i
+    g = 0.0_dp
+    call dynamics(t, y, modes, out)
+    do i = 1, ng
+      g(i) = distance(disc_kind(i), modes(i), out(nm + n + i))
+    end do
+  end subroutine guards
+
+  ! A guard may depend on the modes of terms nested inside it, so settle them in turn.
+  subroutine update_modes(t, y, md)
+    real(dp), intent(in) :: t, y(ny)
+    real(dp), intent(inout) :: md(nga)
+    real(dp) :: out(ndyn + 1), m
+    integer :: r, i
+    logical :: changed
+    do r = 0, min(ng, 8)
+      changed = .false.
+      call dynamics(t, y, md, out)
+      do i = 1, ng
+        m = mode_of(disc_kind(i), out(nm + n + i))
+        if (md(i) /= m) then
+          md(i) = m
+          changed = .true.
+        end if
+      end do
+      if (.not. changed) return
+    end do
+  end subroutine update_modes
+
+  ! ---- The Runge-Kutta engine -----------------------------------------------------------
+
+  ! One step of size h from (t, y); kst(:, 1) must hold f(t, y).
+  subroutine rk_step(t, y, h)
+    real(dp), intent(in) :: t, y(ny), h
+    real(dp) :: ytmp(ny), a
+    integer :: i, j, c
+    do i = 2, nst
+      ytmp = y
+      do j = 1, i - 1
+        a = tab_a(i, j)
+        if (a /= 0.0_dp) then
+          do c = 1, ny
+            ytmp(c) = ytmp(c) + h * a * kst(c, j)
+          end do
+        end if
+      end do
+      call eval_rhs(t + tab_c(i) * h, ytmp, kst(:, i))
+    end do
+    y_new = y
+    do j = 1, nst
+      if (tab_b(j) /= 0.0_dp) then
+        do c = 1, ny
+          y_new(c) = y_new(c) + h * tab_b(j) * kst(c, j)
+        end do
+      end if
+    end do
+    if (any(.not. ieee_is_finite(y_new))) call fail(t + h, y_new, 'the new state is not a finite number')
+    err = 0.0_dp
+    do j = 1, nst
+      if (tab_e(j) /= 0.0_dp) then
+        do c = 1, ny
+          err(c) = err(c) + h * tab_e(j) * kst(c, j)
+        end do
+      end if
+    end do
+  end subroutine rk_step
+
+  ! ---- Error measures and step-size rules ------------------------------------------------
+
+  subroutine tolerances(y, yn, tol)
+    real(dp), intent(in) :: y(ny), yn(ny)
+    real(dp), intent(out) :: tol(ny)
+    real(dp) :: big, floor_, mag
+    integer :: i
+    big = 1.0_dp
+    do i = 1, ny
+      big = fmax2(big, abs(y(i)))
+    end do
+    do i = 1, ny
+      big = fmax2(big, abs(yn(i)))
+    end do
+    floor_ = 1e-10_dp * big
+    do i = 1, ny
+      mag = fmax2(abs(y(i)), abs(yn(i)))
+      select case (norm)
+      case (0)
+        tol(i) = fmax2(atol + rtol * mag, rtol * floor_)
+      case (1)
+        tol(i) = rtol * fmax2(mag, floor_)
+      case default
+        tol(i) = atol
+      end select
+    end do
+  end subroutine tolerances
+
+  real(dp) function rms_ratio(e, tol)
+    real(dp), intent(in) :: e(ny), tol(ny)
+    real(dp) :: s, r
+    integer :: i
+    s = 0.0_dp
+    do i = 1, ny
+      r = e(i) / tol(i)
+      s = s + r * r
+    end do
+    rms_ratio = sqrt(s / real(max(ny, 1), dp))
+  end function rms_ratio
+
+  real(dp) function max_ratio(e, tol)
+    real(dp), intent(in) :: e(ny), tol(ny)
+    integer :: i
+    max_ratio = 0.0_dp
+    do i = 1, ny
+      max_ratio = fmax2(max_ratio, abs(e(i)) / tol(i))
+    end do
+  end function max_ratio
+
+  real(dp) function modern_factor(ratio)
+    real(dp), intent(in) :: ratio
+    if (ratio <= 0.0_dp) then
+      modern_factor = 10.0_dp
+      return
+    end if
+    modern_factor = 0.9_dp * ratio**(-(1.0_dp / real(err_order + 1, dp)))
+    if (modern_factor < 0.2_dp) modern_factor = 0.2_dp
+    if (modern_factor > 10.0_dp) modern_factor = 10.0_dp
+  end function modern_factor
+
+  logical function too_small(h)
+    real(dp), intent(in) :: h
+    too_small = h < 1e-14_dp * fmax2(abs(t_cur), 1.0_dp)
+  end function too_small
+
+  subroutine step_too_small(h)
+    real(dp), intent(in) :: h
+    character(len=16) :: buf
+    write (buf, '(es10.3e2)') h
+    call fail(t_cur, y_cur, 'the step size fell to '//trim(adjustl(buf))//': the solution may be singular there')
+  end subroutine step_too_small
+
+  subroutine ensure_k1()
+    if (.not. k1_valid) then
+      call eval_rhs(t_cur, y_cur, kst(:, 1))
+      k1_valid = .true.
+    end if
+  end subroutine ensure_k1
+
+  real(dp) function h_cap()
+    if (control == 2) then
+      h_cap = print_dt
+    else
+      h_cap = t1 - t0
+    end if
+  end function h_cap
+
+  ! Hairer's starting step (HNW I, II.4) for the controlled methods.
+  real(dp) function initial_step()
+    real(dp) :: y1(ny), f1(ny), diff(ny), d0, d1, d2, dm, h0, h1
+    if (control == 0) then
+      initial_step = h_fixed
+      return
+    end if
+    if (control == 2) then
+      initial_step = h_cap()
+      return
+    end if
+    call ensure_k1()
+    call tolerances(y_cur, y_cur, tol_)
+    d0 = rms_ratio(y_cur, tol_)
+    d1 = rms_ratio(kst(:, 1), tol_)
+    if (d0 < 1e-5_dp .or. d1 < 1e-5_dp) then
+      h0 = 1e-6_dp
+    else
+      h0 = 0.01_dp * d0 / d1
+    end if
+    h0 = fmin2(h0, h_cap())
+    y1 = y_cur + h0 * kst(:, 1)
+    call eval_rhs(t_cur + h0, y1, f1)
+    diff = (f1 - kst(:, 1)) / h0
+    d2 = rms_ratio(diff, tol_)
+    dm = fmax2(d1, d2)
+    if (dm <= 1e-15_dp) then
+      h1 = fmax2(h0 * 1e-3_dp, 1e-6_dp)
+    else
+      h1 = (0.01_dp / dm)**(1.0_dp / real(err_order + 1, dp))
+    end if
+    initial_step = fmin2(fmin2(100.0_dp * h0, h1), h_cap())
+  end function initial_step
+
+  ! The step-size rule applied to the step just taken; true when it is accepted.
+  logical function accept_or_reject(h, clipped)
+    real(dp), intent(in) :: h
+    logical, intent(in) :: clipped
+    real(dp) :: ratio, fac, h_new, fl, next
+    accept_or_reject = .true.
+    if (control == 0) return
+    call tolerances(y_cur, y_new, tol_)
+    if (control == 1) then
+      ratio = rms_ratio(err, tol_)
+      fac = modern_factor(ratio)
+      if (ratio <= 1.0_dp) then
+        if (rejected_last) fac = fmin2(fac, 1.0_dp)
+        h_new = fmin2(h * fac, h_cap())
+        ! A clipped step says nothing against the longer proposal unless it asks for less.
+        if (clipped .and. fac >= 1.0_dp) then
+          h_prop = fmax2(h_prop, h_new)
+        else
+          h_prop = h_new
+        end if
+        rejected_last = .false.
+        return
+      end if
+      rejected = rejected + 1
+      rejected_last = .true.
+      h_new = h * fac
+      if (too_small(h_new)) call step_too_small(h_new)
+      h_prop = h_new
+      accept_or_reject = .false.
+      return
+    end if
+    ! The LEANS halve/double rule, never below print/NMAX.
+    ratio = max_ratio(err, tol_)
+    fl = 0.0_dp
+    if (nmax > 0.0_dp) fl = print_dt / merge(nmax, 1.0_dp, nmax > 0.0_dp)
+    if (ratio > 1.0_dp) then
+      if (nmax > 0.0_dp .and. h <= fl * (1.0_dp + 1e-9_dp)) return
+      rejected = rejected + 1
+      h_new = 0.5_dp * h
+      if (nmax > 0.0_dp) h_new = fmax2(h_new, fl)
+      if (too_small(h_new)) call step_too_small(h_new)
+      h_prop = h_new
+      accept_or_reject = .false.
+      return
+    end if
+    if (ratio <= double_below) then
+      next = fmin2(2.0_dp * h, h_cap())
+    else
+      next = h
+    end if
+    if (clipped) then
+      h_prop = fmax2(h_prop, next)
+    else
+      h_prop = next
+    end if
+  end function accept_or_reject
+

@@ -1,0 +1,350 @@
+# ======================================================================================
+# Runtime: the same algorithms as Ergon's integrator (crate ergon-solve), step for step:
+# one explicit Runge-Kutta step driven by the tableau above, print-time landing, the
+# step-size rule of the method, and location of mode switches on the guards.
+# ======================================================================================
+
+
+class SimulationFailed(Exception):
+    """The run stopped; the message names the time and the state."""
+
+
+def fail(t, y, what):
+    state = ", ".join(f"{n} = {v!r}" for n, v in zip(STATE_NAMES, y))
+    raise SimulationFailed(f"{what} at t = {t!r} ({state})")
+
+
+def mode_of(kind, g):
+    if kind == 0:
+        return 1.0 if g >= 0.0 else -1.0  # sign: +1 at zero, as Fortran SIGN
+    if kind == 1:
+        return 1.0 if g > 0.0 else 0.0  # strict comparison
+    if kind == 2:
+        return 1.0 if g >= 0.0 else 0.0  # comparison
+    return e_trunc(g)  # aint
+
+
+def distance(kind, mode, g):
+    """Distance from the switching surface: >= 0 while the mode holds."""
+    if kind == 0:
+        return mode * g
+    if kind in (1, 2):
+        return g if mode == 1.0 else -g
+    if mode > 0.0:
+        lo, hi = mode, mode + 1.0
+    elif mode < 0.0:
+        lo, hi = mode - 1.0, mode
+    else:
+        lo, hi = -1.0, 1.0
+    return f64_min(g - lo, hi - g)
+
+
+def f64_min(a, b):
+    """Rust's f64::min: the other operand when one is NaN."""
+    if a != a:
+        return b
+    if b != b:
+        return a
+    return a if a < b else b
+
+
+def f64_max(a, b):
+    """Rust's f64::max: the other operand when one is NaN."""
+    if a != a:
+        return b
+    if b != b:
+        return a
+    return a if a > b else b
+
+
+def solve_mass(mu, f):
+    """Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is
+    positive definite, otherwise LU with partial pivoting. None when M is singular."""
+    a = [[0.0] * N for _ in range(N)]
+    k = 0
+    for i in range(N):
+        for j in range(i, N):
+            a[i][j] = mu[k]
+            a[j][i] = mu[k]
+            k += 1
+    if any(not math.isfinite(v) for v in f):
+        return None
+    spd = True
+    for j in range(N):
+        for kk in range(j):
+            factor = a[j][kk]
+            for i in range(j, N):
+                a[i][j] -= factor * a[i][kk]
+        diag = a[j][j]
+        if diag > 0.0:
+            d = math.sqrt(diag)
+            a[j][j] = d
+            for i in range(j + 1, N):
+                a[i][j] = e_div(a[i][j], d)
+        else:
+            spd = False
+            break
+    x = list(f)
+    if spd:
+        for i in range(N):
+            x[i] = e_div(x[i], a[i][i])
+            for r in range(i + 1, N):
+                x[r] -= a[r][i] * x[i]
+        for i in range(N - 1, -1, -1):
+            s = 0.0
+            for r in range(i + 1, N):
+                s += a[r][i] * x[r]
+            x[i] = e_div(x[i] - s, a[i][i])
+    else:
+        k = 0
+        for i in range(N):
+            for j in range(i, N):
+                a[i][j] = mu[k]
+                a[j][i] = mu[k]
+                k += 1
+        piv = [0] * N
+        for i in range(N):
+            p = i
+            for r in range(i + 1, N):
+                if abs(a[r][i]) > abs(a[p][i]):
+                    p = r
+            piv[i] = p
+            if p != i:
+                a[i], a[p] = a[p], a[i]
+            d = a[i][i]
+            if d == 0.0:
+                return None
+            for r in range(i + 1, N):
+                l = a[r][i] / d
+                a[r][i] = l
+                for c in range(i + 1, N):
+                    a[r][c] -= l * a[i][c]
+        for i in range(N):
+            x[i], x[piv[i]] = x[piv[i]], x[i]
+        for i in range(N):
+            for r in range(i + 1, N):
+                x[r] -= a[r][i] * x[i]
+        for i in range(N - 1, -1, -1):
+            for c in range(i + 1, N):
+                x[i] -= a[i][c] * x[c]
+            x[i] = e_div(x[i], a[i][i])
+    if any(not math.isfinite(v) for v in x):
+        return None
+    return x
+
+
+def rhs_with(t, y, md):
+    """y' at (t, y) with the modes md, or a message saying why there is none."""
+    out = dynamics(t, y, md)
+    k = 0
+    for i in range(N):
+        for j in range(i, N):
+            if not math.isfinite(out[k]):
+                return None, f"the mass matrix entry M[{STATE_NAMES[i]}, {STATE_NAMES[j]}] is {out[k]}"
+            k += 1
+    for i in range(N):
+        if not math.isfinite(out[NM + i]):
+            return None, (f"the right-hand side of the equation of `{STATE_NAMES[i]}` "
+                          f"(forces and velocity terms) is {out[NM + i]}")
+    qdd = solve_mass(out[:NM], out[NM:NM + N])
+    if qdd is None:
+        return None, "the mass matrix is singular"
+    return list(y[N:]) + qdd, None
+
+
+def tolerances(y, yn):
+    big = 1.0
+    for v in y:
+        big = f64_max(big, abs(v))
+    for v in yn:
+        big = f64_max(big, abs(v))
+    floor = 1e-10 * big
+    tol = [0.0] * NY
+    for i in range(NY):
+        mag = f64_max(abs(y[i]), abs(yn[i]))
+        if NORM == 0:
+            tol[i] = f64_max(ATOL + RTOL * mag, RTOL * floor)
+        elif NORM == 1:
+            tol[i] = RTOL * f64_max(mag, floor)
+        else:
+            tol[i] = ATOL
+    return tol
+
+
+def rms_ratio(e, tol):
+    s = 0.0
+    for a, b in zip(e, tol):
+        r = e_div(a, b)
+        s += r * r
+    return math.sqrt(s / float(max(NY, 1)))
+
+
+def max_ratio(e, tol):
+    m = 0.0
+    for a, b in zip(e, tol):
+        m = f64_max(m, e_div(abs(a), b))
+    return m
+
+
+def modern_factor(ratio):
+    if ratio <= 0.0:
+        return 10.0
+    fac = 0.9 * e_pow(ratio, -(1.0 / float(ERR_ORDER + 1)))
+    return 0.2 if fac < 0.2 else (10.0 if fac > 10.0 else fac)
+
+
+def crossing_guard(ga, gb):
+    for i in range(NG):
+        if ga[i] >= 0.0 and gb[i] < 0.0:
+            return i
+    return -1
+
+
+class Driver:
+    """The integrator's state between steps."""
+
+    def __init__(self):
+        self.t = T0
+        self.y = list(Y0)
+        self.modes = [0.0] * NG
+        self.k = [[0.0] * NY for _ in range(NST)]
+        self.k1_valid = False
+        self.y_new = list(Y0)
+        self.err = [0.0] * NY
+        self.h_prop = 0.0
+        self.rejected_last = False
+        self.steps = 0
+        self.rejected = 0
+        self.evals = 0
+        self.g_cur = [0.0] * NG
+        self.g_new = [0.0] * NG
+        self.last_switch = -math.inf
+        self.small_switches = 0
+
+    # ---- The first-order system --------------------------------------------------------
+
+    def eval_rhs(self, t, y):
+        self.evals += 1
+        dy, msg = rhs_with(t, y, self.modes)
+        if dy is None:
+            fail(t, y, msg)
+        if any(not math.isfinite(v) for v in dy):
+            fail(t, y, "a derivative is not a finite number")
+        return dy
+
+    def guards(self, t, y):
+        out = dynamics(t, y, self.modes)
+        return [distance(DISC_KIND[i], self.modes[i], out[NM + N + i]) for i in range(NG)]
+
+    # ---- The Runge-Kutta engine ----------------------------------------------------------
+
+    def rk_step(self, t, y, h):
+        """One step of size h from (t, y); k[0] must hold f(t, y)."""
+        k = self.k
+        for i in range(1, NST):
+            ytmp = list(y)
+            for j in range(i):
+                a = TAB_A[i][j]
+                if a != 0.0:
+                    kj = k[j]
+                    for c in range(NY):
+                        ytmp[c] += h * a * kj[c]
+            k[i] = self.eval_rhs(t + TAB_C[i] * h, ytmp)
+        y_new = list(y)
+        for j in range(NST):
+            if TAB_B[j] != 0.0:
+                kj = k[j]
+                for c in range(NY):
+                    y_new[c] += h * TAB_B[j] * kj[c]
+        if any(not math.isfinite(v) for v in y_new):
+            fail(t + h, y_new, "the new state is not a finite number")
+        err = [0.0] * NY
+        for j in range(NST):
+            if TAB_E[j] != 0.0:
+                kj = k[j]
+                for c in range(NY):
+                    err[c] += h * TAB_E[j] * kj[c]
+        self.y_new = y_new
+        self.err = err
+
+    # ---- Step-size rules -------------------------------------------------------------------
+
+    def too_small(self, h):
+        return h < 1e-14 * f64_max(abs(self.t), 1.0)
+
+    def step_too_small(self, h):
+        fail(self.t, self.y, f"the step size fell to {h:.3e}: the solution may be singular there")
+
+    def ensure_k1(self):
+        if not self.k1_valid:
+            self.k[0] = self.eval_rhs(self.t, self.y)
+            self.k1_valid = True
+
+    def h_cap(self):
+        return PRINT if CONTROL == 2 else T1 - T0
+
+    def initial_step(self):
+        """Hairer's starting step (HNW I, II.4) for the controlled methods."""
+        if CONTROL == 0:
+            return H_FIXED
+        if CONTROL == 2:
+            return self.h_cap()
+        self.ensure_k1()
+        tol = tolerances(self.y, self.y)
+        f0 = self.k[0]
+        d0 = rms_ratio(self.y, tol)
+        d1 = rms_ratio(f0, tol)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h0 = f64_min(h0, self.h_cap())
+        y1 = [self.y[i] + h0 * f0[i] for i in range(NY)]
+        f1 = self.eval_rhs(self.t + h0, y1)
+        diff = [(f1[i] - f0[i]) / h0 for i in range(NY)]
+        d2 = rms_ratio(diff, tol)
+        dm = f64_max(d1, d2)
+        if dm <= 1e-15:
+            h1 = f64_max(h0 * 1e-3, 1e-6)
+        else:
+            h1 = e_pow(0.01 / dm, 1.0 / float(ERR_ORDER + 1))
+        return f64_min(f64_min(100.0 * h0, h1), self.h_cap())
+
+    def accept_or_reject(self, h, clipped):
+        """The step-size rule applied to the step just taken; True when it is accepted."""
+        if CONTROL == 0:
+            return True
+        tol = tolerances(self.y, self.y_new)
+        if CONTROL == 1:
+            ratio = rms_ratio(self.err, tol)
+            fac = modern_factor(ratio)
+            if ratio <= 1.0:
+                if self.rejected_last:
+                    fac = f64_min(fac, 1.0)
+                h_new = f64_min(h * fac, self.h_cap())
+                # A clipped step says nothing against the longer proposal unless it asks for less.
+                self.h_prop = f64_max(self.h_prop, h_new) if (clipped and fac >= 1.0) else h_new
+                self.rejected_last = False
+                return True
+            self.rejected += 1
+            self.rejected_last = True
+            h_new = h * fac
+            if self.too_small(h_new):
+                self.step_too_small(h_new)
+            self.h_prop = h_new
+            return False
+        # The LEANS halve/double rule, never below print/NMAX.
+        ratio = max_ratio(self.err, tol)
+        fl = PRINT / NMAX if NMAX > 0.0 else 0.0
+        if ratio > 1.0:
+            if NMAX > 0.0 and h <= fl * (1.0 + 1e-9):
+                return True
+            self.rejected += 1
+            h_new = 0.5 * h
+            if NMAX > 0.0:
+                h_new = f64_max(h_new, fl)
+            if self.too_small(h_new):
+                self.step_too_small(h_new)
+            self.h_prop = h_new
+            return False
+        nxt = f64_min(2.0 * h, self.h_cap()) if ratio <= DOUBLE_BELOW else h
+        self.h_prop = f64_max(self.h_prop, nxt) if clipped else nxt
+        return True
+

@@ -1,0 +1,410 @@
+// ======================================================================================
+// Runtime: the same algorithms as Ergon's integrator (crate ergon-solve), step for step:
+// one explicit Runge-Kutta step driven by the tableau above, print-time landing, the
+// step-size rule of the method, and location of mode switches on the guards.
+// ======================================================================================
+
+/// Why the run stopped, with the time and the state.
+struct Failure(String);
+
+fn failure(t: f64, y: &[f64], what: &str) -> Failure {
+    let state: Vec<String> = STATE_NAMES.iter().zip(y).map(|(n, v)| format!("{n} = {v}")).collect();
+    Failure(format!("{what} at t = {t} ({})", state.join(", ")))
+}
+
+fn mode_of(kind: u8, g: f64) -> f64 {
+    match kind {
+        0 => if g >= 0.0 { 1.0 } else { -1.0 }, // sign: +1 at zero, as Fortran SIGN
+        1 => if g > 0.0 { 1.0 } else { 0.0 },   // strict comparison
+        2 => if g >= 0.0 { 1.0 } else { 0.0 },  // comparison
+        _ => g.trunc(),                         // aint
+    }
+}
+
+/// Distance from the switching surface: >= 0 while the mode holds.
+fn distance(kind: u8, mode: f64, g: f64) -> f64 {
+    match kind {
+        0 => mode * g,
+        1 | 2 => if mode == 1.0 { g } else { -g },
+        _ => {
+            let (lo, hi) = if mode > 0.0 {
+                (mode, mode + 1.0)
+            } else if mode < 0.0 {
+                (mode - 1.0, mode)
+            } else {
+                (-1.0, 1.0)
+            };
+            (g - lo).min(hi - g)
+        }
+    }
+}
+
+/// Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is positive
+/// definite, otherwise LU with partial pivoting. `None` when M is singular.
+fn solve_mass(mu: &[f64], f: &[f64]) -> Option<[f64; N]> {
+    let mut a = [[0.0f64; N]; N];
+    let fill = |a: &mut [[f64; N]; N]| {
+        let mut k = 0;
+        for i in 0..N {
+            for j in i..N {
+                a[i][j] = mu[k];
+                a[j][i] = mu[k];
+                k += 1;
+            }
+        }
+    };
+    fill(&mut a);
+    if f.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut x = [0.0f64; N];
+    x.copy_from_slice(&f[..N]);
+    let mut spd = true;
+    'chol: for j in 0..N {
+        for kk in 0..j {
+            let factor = a[j][kk];
+            for i in j..N {
+                a[i][j] -= factor * a[i][kk];
+            }
+        }
+        let diag = a[j][j];
+        if diag > 0.0 {
+            let d = diag.sqrt();
+            a[j][j] = d;
+            for i in j + 1..N {
+                a[i][j] /= d;
+            }
+        } else {
+            spd = false;
+            break 'chol;
+        }
+    }
+    if spd {
+        for i in 0..N {
+            x[i] /= a[i][i];
+            for r in i + 1..N {
+                x[r] -= a[r][i] * x[i];
+            }
+        }
+        for i in (0..N).rev() {
+            let mut s = 0.0;
+            for r in i + 1..N {
+                s += a[r][i] * x[r];
+            }
+            x[i] = (x[i] - s) / a[i][i];
+        }
+    } else {
+        fill(&mut a);
+        let mut piv = [0usize; N];
+        for i in 0..N {
+            let mut p = i;
+            for r in i + 1..N {
+                if a[r][i].abs() > a[p][i].abs() {
+                    p = r;
+                }
+            }
+            piv[i] = p;
+            a.swap(i, p);
+            let d = a[i][i];
+            if d == 0.0 {
+                return None;
+            }
+            for r in i + 1..N {
+                let l = a[r][i] / d;
+                a[r][i] = l;
+                for c in i + 1..N {
+                    a[r][c] -= l * a[i][c];
+                }
+            }
+        }
+        for i in 0..N {
+            x.swap(i, piv[i]);
+        }
+        for i in 0..N {
+            for r in i + 1..N {
+                x[r] -= a[r][i] * x[i];
+            }
+        }
+        for i in (0..N).rev() {
+            for c in i + 1..N {
+                x[i] -= a[i][c] * x[c];
+            }
+            x[i] /= a[i][i];
+        }
+    }
+    if x.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    Some(x)
+}
+
+/// y' at (t, y) with the modes `md`, or why there is none.
+fn rhs_with(t: f64, y: &[f64], dy: &mut [f64], md: &[f64]) -> Result<(), String> {
+    let mut out = [0.0f64; NDYN];
+    dynamics(t, y, md, &mut out);
+    let mut k = 0;
+    for i in 0..N {
+        for j in i..N {
+            if !out[k].is_finite() {
+                return Err(format!("the mass matrix entry M[{}, {}] is {}", STATE_NAMES[i], STATE_NAMES[j], out[k]));
+            }
+            k += 1;
+        }
+    }
+    for i in 0..N {
+        if !out[NM + i].is_finite() {
+            return Err(format!(
+                "the right-hand side of the equation of `{}` (forces and velocity terms) is {}",
+                STATE_NAMES[i],
+                out[NM + i]
+            ));
+        }
+    }
+    let qdd = solve_mass(&out[..NM], &out[NM..NM + N]).ok_or("the mass matrix is singular")?;
+    dy[..N].copy_from_slice(&y[N..]);
+    dy[N..].copy_from_slice(&qdd);
+    Ok(())
+}
+
+/// A guard may depend on the modes of terms nested inside it, so settle them in turn.
+fn update_modes(t: f64, y: &[f64], md: &mut [f64]) {
+    let mut out = [0.0f64; NDYN];
+    for _ in 0..=NG.min(8) {
+        dynamics(t, y, md, &mut out);
+        let mut changed = false;
+        for i in 0..NG {
+            let m = mode_of(DISC_KIND[i], out[NM + N + i]);
+            if md[i] != m {
+                md[i] = m;
+                changed = true;
+            }
+        }
+        if !changed {
+            return;
+        }
+    }
+}
+
+fn tolerances(y: &[f64], yn: &[f64], tol: &mut [f64]) {
+    let big = y.iter().chain(yn).fold(1.0_f64, |m, v| m.max(v.abs()));
+    let floor = 1e-10 * big;
+    for i in 0..NY {
+        let mag = y[i].abs().max(yn[i].abs());
+        tol[i] = match NORM {
+            0 => (ATOL + RTOL * mag).max(RTOL * floor),
+            1 => RTOL * mag.max(floor),
+            _ => ATOL,
+        };
+    }
+}
+
+fn rms_ratio(e: &[f64], tol: &[f64]) -> f64 {
+    let s: f64 = e.iter().zip(tol).map(|(e, t)| (e / t) * (e / t)).sum();
+    (s / NY.max(1) as f64).sqrt()
+}
+
+fn max_ratio(e: &[f64], tol: &[f64]) -> f64 {
+    e.iter().zip(tol).map(|(e, t)| e.abs() / t).fold(0.0, f64::max)
+}
+
+fn modern_factor(ratio: f64) -> f64 {
+    if ratio <= 0.0 {
+        return 10.0;
+    }
+    (0.9 * ratio.powf(-(1.0 / f64::from(ERR_ORDER + 1)))).clamp(0.2, 10.0)
+}
+
+fn crossing_guard(ga: &[f64], gb: &[f64]) -> Option<usize> {
+    ga.iter().zip(gb).position(|(&a, &b)| a >= 0.0 && b < 0.0)
+}
+
+/// The integrator's state between steps.
+struct Driver {
+    t: f64,
+    y: [f64; NY],
+    modes: [f64; NGA],
+    k: [[f64; NY]; NST],
+    k1_valid: bool,
+    y_new: [f64; NY],
+    err: [f64; NY],
+    tol: [f64; NY],
+    h_prop: f64,
+    rejected_last: bool,
+    steps: u64,
+    rejected: u64,
+    evals: u64,
+    g_cur: [f64; NGA],
+    g_new: [f64; NGA],
+    last_switch: f64,
+    small_switches: u32,
+}
+
+impl Driver {
+    fn eval_rhs(&mut self, t: f64, y: &[f64], stage: Option<usize>) -> Result<[f64; NY], Failure> {
+        self.evals += 1;
+        let mut dy = [0.0f64; NY];
+        rhs_with(t, y, &mut dy, &self.modes).map_err(|m| failure(t, y, &m))?;
+        if dy.iter().any(|v| !v.is_finite()) {
+            return Err(failure(t, y, "a derivative is not a finite number"));
+        }
+        if let Some(i) = stage {
+            self.k[i] = dy;
+        }
+        Ok(dy)
+    }
+
+    fn guards(&self, t: f64, y: &[f64], g: &mut [f64]) {
+        let mut out = [0.0f64; NDYN];
+        dynamics(t, y, &self.modes, &mut out);
+        for i in 0..NG {
+            g[i] = distance(DISC_KIND[i], self.modes[i], out[NM + N + i]);
+        }
+    }
+
+    /// One step of size h from (t, y); k[0] must hold f(t, y).
+    fn rk_step(&mut self, t: f64, y: &[f64; NY], h: f64) -> Result<(), Failure> {
+        for i in 1..NST {
+            let mut ytmp = *y;
+            for j in 0..i {
+                let a = TAB_A[i * NST + j];
+                if a != 0.0 {
+                    for c in 0..NY {
+                        ytmp[c] += h * a * self.k[j][c];
+                    }
+                }
+            }
+            self.eval_rhs(t + TAB_C[i] * h, &ytmp, Some(i))?;
+        }
+        let mut y_new = *y;
+        for j in 0..NST {
+            if TAB_B[j] != 0.0 {
+                for c in 0..NY {
+                    y_new[c] += h * TAB_B[j] * self.k[j][c];
+                }
+            }
+        }
+        if y_new.iter().any(|v| !v.is_finite()) {
+            return Err(failure(t + h, &y_new, "the new state is not a finite number"));
+        }
+        let mut err = [0.0f64; NY];
+        for j in 0..NST {
+            if TAB_E[j] != 0.0 {
+                for c in 0..NY {
+                    err[c] += h * TAB_E[j] * self.k[j][c];
+                }
+            }
+        }
+        self.y_new = y_new;
+        self.err = err;
+        Ok(())
+    }
+
+    fn too_small(&self, h: f64) -> bool {
+        h < 1e-14 * self.t.abs().max(1.0)
+    }
+
+    fn step_too_small(&self, h: f64) -> Failure {
+        failure(self.t, &self.y, &format!("the step size fell to {h:.3e}: the solution may be singular there"))
+    }
+
+    fn ensure_k1(&mut self) -> Result<(), Failure> {
+        if !self.k1_valid {
+            let (t, y) = (self.t, self.y);
+            self.eval_rhs(t, &y, Some(0))?;
+            self.k1_valid = true;
+        }
+        Ok(())
+    }
+
+    fn h_cap(&self) -> f64 {
+        if CONTROL == 2 { PRINT } else { T1 - T0 }
+    }
+
+    /// Hairer's starting step (HNW I, II.4) for the controlled methods.
+    fn initial_step(&mut self) -> Result<f64, Failure> {
+        match CONTROL {
+            0 => return Ok(H_FIXED),
+            2 => return Ok(self.h_cap()),
+            _ => {}
+        }
+        self.ensure_k1()?;
+        let mut tol = [0.0f64; NY];
+        tolerances(&self.y, &self.y, &mut tol);
+        let f0 = self.k[0];
+        let d0 = rms_ratio(&self.y, &tol);
+        let d1 = rms_ratio(&f0, &tol);
+        let mut h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        h0 = h0.min(self.h_cap());
+        let mut y1 = [0.0f64; NY];
+        for i in 0..NY {
+            y1[i] = self.y[i] + h0 * f0[i];
+        }
+        let f1 = self.eval_rhs(self.t + h0, &y1, None)?;
+        let mut diff = [0.0f64; NY];
+        for i in 0..NY {
+            diff[i] = (f1[i] - f0[i]) / h0;
+        }
+        let d2 = rms_ratio(&diff, &tol);
+        let dm = d1.max(d2);
+        let h1 = if dm <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / dm).powf(1.0 / f64::from(ERR_ORDER + 1))
+        };
+        Ok((100.0 * h0).min(h1).min(self.h_cap()))
+    }
+
+    /// The step-size rule applied to the step just taken; true when it is accepted.
+    fn accept_or_reject(&mut self, h: f64, clipped: bool) -> Result<bool, Failure> {
+        if CONTROL == 0 {
+            return Ok(true);
+        }
+        let mut tol = self.tol;
+        tolerances(&self.y, &self.y_new, &mut tol);
+        self.tol = tol;
+        if CONTROL == 1 {
+            let ratio = rms_ratio(&self.err, &tol);
+            let mut fac = modern_factor(ratio);
+            if ratio <= 1.0 {
+                if self.rejected_last {
+                    fac = fac.min(1.0);
+                }
+                let h_new = (h * fac).min(self.h_cap());
+                // A clipped step says nothing against the longer proposal unless it asks for less.
+                self.h_prop = if clipped && fac >= 1.0 { self.h_prop.max(h_new) } else { h_new };
+                self.rejected_last = false;
+                return Ok(true);
+            }
+            self.rejected += 1;
+            self.rejected_last = true;
+            let h_new = h * fac;
+            if self.too_small(h_new) {
+                return Err(self.step_too_small(h_new));
+            }
+            self.h_prop = h_new;
+            return Ok(false);
+        }
+        // The LEANS halve/double rule, never below print/NMAX.
+        let ratio = max_ratio(&self.err, &tol);
+        let fl = if NMAX > 0.0 { PRINT / NMAX } else { 0.0 };
+        if ratio > 1.0 {
+            if NMAX > 0.0 && h <= fl * (1.0 + 1e-9) {
+                return Ok(true);
+            }
+            self.rejected += 1;
+            let mut h_new = 0.5 * h;
+            if NMAX > 0.0 {
+                h_new = h_new.max(fl);
+            }
+            if self.too_small(h_new) {
+                return Err(self.step_too_small(h_new));
+            }
+            self.h_prop = h_new;
+            return Ok(false);
+        }
+        let next = if ratio <= DOUBLE_BELOW { (2.0 * h).min(self.h_cap()) } else { h };
+        self.h_prop = if clipped { self.h_prop.max(next) } else { next };
+        Ok(true)
+    }
+}
+

@@ -1,0 +1,393 @@
+//! Emits, compiles and runs the generated programs and compares their tables with
+//! `Compiled::run` on the same options, value by value, to 1e-6 relative to max(1, |value|).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use ergon_emit::{emit, EmitOptions, Lang};
+use ergon_engine::{Backend, Compiled, RunOptions};
+use ergon_output::{write_listing, NumberFormat, Table};
+
+const TOL: f64 = 1e-6;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn compile_model(rel: &str) -> Compiled {
+    let text = std::fs::read_to_string(repo().join(rel)).expect("model file");
+    let loaded = ergon_engine::load(&text).unwrap_or_else(|d| panic!("{rel}: {d:?}"));
+    ergon_engine::compile(loaded.model, Backend::Jit).expect("compiles")
+}
+
+/// A fresh directory under the system temp dir.
+fn scratch() -> PathBuf {
+    static COUNT: AtomicUsize = AtomicUsize::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "ergon-emit-{}-{}",
+        std::process::id(),
+        COUNT.fetch_add(1, Ordering::SeqCst)
+    ));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn have(tool: &str) -> bool {
+    Command::new(tool).arg("--version").output().is_ok()
+}
+
+/// Whether the compiler (or interpreter) of `lang` is installed. A missing one is a test
+/// failure when `ERGON_REQUIRE_COMPILERS` is set (CI sets it and installs them all);
+/// otherwise that language is skipped with a warning, so `cargo test` passes on a fresh
+/// machine without gfortran.
+fn available(lang: Lang) -> bool {
+    let tool = match lang {
+        Lang::C => "gcc",
+        Lang::Fortran => "gfortran",
+        Lang::Rust => "rustc",
+        Lang::Python => "python3",
+    };
+    if have(tool) {
+        return true;
+    }
+    assert!(
+        std::env::var_os("ERGON_REQUIRE_COMPILERS").is_none(),
+        "`{tool}` is needed to test the generated {lang:?} programs but is not installed"
+    );
+    eprintln!(
+        "warning: `{tool}` is not installed: the generated {lang:?} programs are NOT tested \
+         (set ERGON_REQUIRE_COMPILERS=1 to make this a failure)"
+    );
+    false
+}
+
+/// Builds (if needed) and runs the program with `--full`; returns its stdout.
+fn build_and_run(lang: Lang, source: &str, dir: &Path) -> String {
+    let src = dir.join(format!("prog.{}", lang.extension()));
+    std::fs::write(&src, source).unwrap();
+    let exe = dir.join("prog");
+    let build = match lang {
+        Lang::C => Some((
+            "gcc",
+            vec![
+                "-O2".into(),
+                "-o".into(),
+                exe.display().to_string(),
+                src.display().to_string(),
+                "-lm".into(),
+            ],
+        )),
+        Lang::Fortran => Some((
+            "gfortran",
+            vec![
+                "-O2".into(),
+                "-o".into(),
+                exe.display().to_string(),
+                src.display().to_string(),
+            ],
+        )),
+        Lang::Rust => Some((
+            "rustc",
+            vec![
+                "-O".into(),
+                "-o".into(),
+                exe.display().to_string(),
+                src.display().to_string(),
+            ],
+        )),
+        Lang::Python => None,
+    };
+    let out = match build {
+        Some((tool, args)) => {
+            assert!(
+                have(tool),
+                "`{tool}` is needed to test the generated {lang:?} programs but is not installed"
+            );
+            let b = Command::new(tool)
+                .args(&args)
+                .current_dir(dir)
+                .output()
+                .unwrap();
+            assert!(
+                b.status.success(),
+                "{tool} failed on {}:\n{}",
+                src.display(),
+                String::from_utf8_lossy(&b.stderr)
+            );
+            Command::new(&exe).arg("--full").output().unwrap()
+        }
+        None => Command::new("python3")
+            .arg(&src)
+            .arg("--full")
+            .output()
+            .unwrap(),
+    };
+    assert!(
+        out.status.success(),
+        "{} failed:\n{}",
+        src.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The numeric rows of a printed table (the title and header lines are skipped).
+fn parse_rows(text: &str, columns: usize) -> Vec<Vec<f64>> {
+    text.lines()
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split_whitespace().collect();
+            let nums: Option<Vec<f64>> = cells.iter().map(|c| c.parse::<f64>().ok()).collect();
+            match nums {
+                Some(v) if v.len() == columns => Some(v),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+/// The largest difference found, relative to max(1, |value|).
+fn compare(model: &str, method: &str, lang: Lang, c: &Compiled, opts: &RunOptions) -> f64 {
+    let run = c.run(opts).expect("run");
+    assert!(run.failure.is_none(), "{model}: ergon run failed");
+    let text = emit(
+        c,
+        &EmitOptions {
+            lang,
+            run: opts.clone(),
+            format: None,
+            source_name: model.to_string(),
+            equations: None,
+            column_names: None,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{model} {method}: {e}"));
+    let dir = scratch();
+    let out = build_and_run(lang, &text, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    let rows = parse_rows(&out, run.columns.len());
+    assert_eq!(
+        rows.len(),
+        run.rows.len(),
+        "{model} {method} {lang:?}: {} rows printed, ergon has {}\n{out}",
+        rows.len(),
+        run.rows.len()
+    );
+    let mut worst = 0.0_f64;
+    for (i, (a, b)) in rows.iter().zip(&run.rows).enumerate() {
+        for (j, (x, y)) in a.iter().zip(b).enumerate() {
+            let d = (x - y).abs() / y.abs().max(1.0);
+            assert!(
+                d <= TOL,
+                "{model} {method} {lang:?}: row {i} column {} is {x}, ergon has {y}",
+                run.columns[j]
+            );
+            worst = worst.max(d);
+        }
+    }
+    worst
+}
+
+const MODELS: &[&str] = &[
+    "models/thesis/sample1.erg",
+    "models/thesis/sample2.erg",
+    "models/double_pendulum.erg",
+    "models/nlink5.erg",
+    "models/sawtooth.erg",
+];
+
+fn method_opts(method: &str) -> RunOptions {
+    RunOptions {
+        method: Some(method.to_string()),
+        ..RunOptions::default()
+    }
+}
+
+fn check_language(lang: Lang, methods: &[&str]) {
+    if !available(lang) {
+        return;
+    }
+    let mut report = Vec::new();
+    for model in MODELS {
+        let c = compile_model(model);
+        for method in methods {
+            let worst = compare(model, method, lang, &c, &method_opts(method));
+            report.push(format!("{model} {method}: {worst:.2e}"));
+        }
+    }
+    eprintln!(
+        "{lang:?} largest relative differences:\n  {}",
+        report.join("\n  ")
+    );
+}
+
+#[test]
+fn c_programs_agree_with_ergon_run() {
+    check_language(Lang::C, &["rk4", "leans1", "leans3", "leans7", "dopri5"]);
+}
+
+#[test]
+fn python_programs_agree_with_ergon_run() {
+    if !have("python3") {
+        eprintln!("python3 is not installed: the Python programs are not run");
+        return;
+    }
+    check_language(
+        Lang::Python,
+        &["rk4", "leans1", "leans3", "leans7", "dopri5"],
+    );
+}
+
+#[test]
+fn rust_programs_agree_with_ergon_run() {
+    // rustc takes about a second a program: the two step-size rules only.
+    check_language(Lang::Rust, &["leans7", "dopri5"]);
+}
+
+#[test]
+fn fortran_programs_agree_with_ergon_run() {
+    check_language(
+        Lang::Fortran,
+        &["rk4", "leans1", "leans3", "leans7", "dopri5"],
+    );
+}
+
+/// Builds and runs a program without `--full`: its stdout is the printed table.
+fn printed_table(lang: Lang, c: &Compiled, model: &str, format: Option<NumberFormat>) -> String {
+    let text = emit(
+        c,
+        &EmitOptions {
+            lang,
+            run: RunOptions::default(),
+            format,
+            source_name: model.to_string(),
+            equations: None,
+            column_names: None,
+        },
+    )
+    .unwrap();
+    let dir = scratch();
+    let src = dir.join(format!("prog.{}", lang.extension()));
+    std::fs::write(&src, &text).unwrap();
+    let out = match lang {
+        Lang::Python => Command::new("python3").arg(&src).output().unwrap(),
+        _ => {
+            let (tool, extra): (&str, &[&str]) = match lang {
+                Lang::C => ("gcc", &["-O2", "-lm"]),
+                Lang::Fortran => ("gfortran", &["-O2"]),
+                _ => ("rustc", &["-O"]),
+            };
+            assert!(have(tool), "`{tool}` is needed but is not installed");
+            let b = Command::new(tool)
+                .arg(&src)
+                .arg("-o")
+                .arg(dir.join("prog"))
+                .args(extra)
+                .current_dir(&dir)
+                .output()
+                .unwrap();
+            assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+            Command::new(dir.join("prog")).output().unwrap()
+        }
+    };
+    assert!(out.status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// What `ergon run` prints for the same model and format.
+fn ergon_listing(c: &Compiled, format: Option<NumberFormat>) -> String {
+    let run = c.run(&RunOptions::default()).unwrap();
+    let mut table = Table::new(c.model.title.clone(), run.columns.clone());
+    for r in &run.rows {
+        table.push(r);
+    }
+    let mut out = Vec::new();
+    write_listing(&mut out, &table, &format.unwrap_or_default()).unwrap();
+    String::from_utf8(out).unwrap()
+}
+
+#[test]
+fn printed_tables_are_ergon_runs_listing() {
+    let langs = [Lang::C, Lang::Python, Lang::Rust, Lang::Fortran];
+    let e10 = NumberFormat::FortranE {
+        width: 10,
+        decimals: 2,
+    };
+    let s1 = compile_model("models/thesis/sample1.erg");
+    let s2 = compile_model("models/thesis/sample2.erg");
+    for lang in langs {
+        if !available(lang) {
+            continue;
+        }
+        for (i, (c, model, fmt)) in [
+            (&s2, "sample2.erg", None),
+            (&s1, "sample1.erg", Some(e10)),
+            (
+                &s2,
+                "sample2.erg",
+                NumberFormat::parse_printf("%12.3E").ok(),
+            ),
+            (&s1, "sample1.erg", NumberFormat::parse_printf("%g").ok()),
+            (
+                &s2,
+                "sample2.erg",
+                NumberFormat::parse_printf("%-+.3f").ok(),
+            ),
+            (
+                &s1,
+                "sample1.erg",
+                NumberFormat::parse_printf("%010.2e").ok(),
+            ),
+            (&s2, "sample2.erg", NumberFormat::parse_printf("%#.0G").ok()),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            // rustc is slow: Rust gets one table of each formatting routine.
+            if lang == Lang::Rust && ![0, 1, 3, 4].contains(&i) {
+                continue;
+            }
+            let got = printed_table(lang, c, model, fmt);
+            let want = ergon_listing(c, fmt);
+            assert_eq!(got, want, "{lang:?} {model} {fmt:?}");
+        }
+    }
+}
+
+/// The decks' settings: REL and ABS error measures, the NMAX floor, and the other LEANS
+/// numbers (mapped) and Euler, which the per-language lists above leave out.
+#[test]
+fn deck_settings_agree_with_ergon_run() {
+    let with =
+        |method: &str, error: &str, rtol: Option<f64>, atol: Option<f64>, nmax: Option<f64>| {
+            RunOptions {
+                method: Some(method.to_string()),
+                error: Some(error.to_string()),
+                rtol,
+                atol,
+                nmax,
+                ..RunOptions::default()
+            }
+        };
+    let cases = [
+        with("leans1", "rel", Some(1e-4), None, Some(100.0)),
+        with("leans3", "abs", None, Some(1e-6), Some(50.0)),
+        with("leans5", "rel", Some(1e-6), None, None),
+        with("leans7", "rel", Some(1e-5), None, Some(10.0)),
+        with("euler", "mixed", None, None, None),
+    ];
+    for model in ["models/thesis/sample1.erg", "models/thesis/sample2.erg"] {
+        let c = compile_model(model);
+        for opts in &cases {
+            let m = opts.method.as_deref().unwrap();
+            // Python is slow on these settings; one model is enough for it.
+            for lang in [Lang::C, Lang::Python, Lang::Fortran] {
+                if !available(lang) || (lang == Lang::Python && !model.contains("sample2")) {
+                    continue;
+                }
+                compare(model, m, lang, &c, opts);
+            }
+        }
+    }
+}

@@ -1,0 +1,436 @@
+//! Phase timings of the n-link pendulum for the side-by-side comparison (`bench/compare`).
+//!
+//! ```sh
+//! cargo run --release --example timing -p ergon-engine -- --n 10 --repeats 5 \
+//!     --rtol 1e-8 --atol 1e-10 --methods dopri5,dop853 --points states.txt
+//! ```
+//!
+//! Prints one JSON object on stdout: the medians (over `--repeats` runs) of load (parse +
+//! elaborate), derivation (Lagrange's equations), code generation (lowering + optimisation +
+//! Cranelift JIT), the whole pipeline as `ergon` runs it (`load` + `compile`), a simulation of
+//! `--stop` seconds per method with its final state, a tight reference solution, and `M` and `f`
+//! evaluated at the states of `--points` (one state `q1..qn q1'..qn'` per line, blank-separated),
+//! both by the compiled code and by the symbolic tree evaluator.
+//!
+//! With `--whole`, one load + compile + simulation (the first method) and the final state:
+//! the unit of the whole-process wall time.
+//!
+//! The phases are driven by hand (the same calls `ergon_engine::compile` makes) so that each
+//! is timed alone; the pipeline figure is `compile` itself, so the split is checked against it.
+
+use std::time::Instant;
+
+use ergon_engine::lower::lower;
+use ergon_engine::problems::nlink_pendulum;
+use ergon_engine::{Backend, Compiled, RunOptions};
+use ergon_mech::{Coordinate, LagrangianSystem};
+use ergon_model::Model;
+use ergon_solve::{integrate, Flow, Method};
+use ergon_sym::ExprId;
+use ergon_tape::JitFunction;
+
+/// What the command line asks for.
+struct Args {
+    n: usize,
+    repeats: usize,
+    rtol: f64,
+    atol: f64,
+    methods: Vec<String>,
+    stop: f64,
+    q0: f64,
+    points: Option<String>,
+    reference: bool,
+    whole: bool,
+}
+
+fn parse_args() -> Result<Args, String> {
+    let mut a = Args {
+        n: 5,
+        repeats: 5,
+        rtol: 1e-8,
+        atol: 1e-10,
+        methods: vec!["dopri5".into(), "dop853".into()],
+        stop: 10.0,
+        q0: 0.2,
+        points: None,
+        reference: true,
+        whole: false,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        if flag == "--no-reference" {
+            a.reference = false;
+            continue;
+        }
+        if flag == "--whole" {
+            a.whole = true;
+            continue;
+        }
+        let value = it.next().ok_or_else(|| format!("`{flag}` needs a value"))?;
+        let num = |v: &str| {
+            v.parse::<f64>()
+                .map_err(|_| format!("`{flag}`: `{v}` is not a number"))
+        };
+        match flag.as_str() {
+            "--n" => a.n = num(&value)? as usize,
+            "--repeats" => a.repeats = (num(&value)? as usize).max(1),
+            "--rtol" => a.rtol = num(&value)?,
+            "--atol" => a.atol = num(&value)?,
+            "--stop" => a.stop = num(&value)?,
+            "--q0" => a.q0 = num(&value)?,
+            "--methods" => {
+                a.methods = value
+                    .split(',')
+                    .filter(|s| !s.is_empty())
+                    .map(String::from)
+                    .collect()
+            }
+            "--points" => a.points = Some(value),
+            _ => return Err(format!("unknown option `{flag}`")),
+        }
+    }
+    if a.n == 0 {
+        return Err("`--n` must be at least 1".into());
+    }
+    Ok(a)
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    let k = xs.len();
+    if k % 2 == 1 {
+        xs[k / 2]
+    } else {
+        0.5 * (xs[k / 2 - 1] + xs[k / 2])
+    }
+}
+
+fn seconds<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let start = Instant::now();
+    let v = f();
+    (v, start.elapsed().as_secs_f64())
+}
+
+/// The roots and inputs `compile` lowers: `[M upper, f]` of `[t, q, q', params]`.
+fn dynamics_roots(model: &Model, eq: &ergon_mech::Equations) -> (Vec<ExprId>, Vec<ExprId>, usize) {
+    let n = model.coords.len();
+    let mut roots = Vec::with_capacity(n * (n + 1) / 2 + n);
+    for i in 0..n {
+        roots.extend_from_slice(&eq.mass[i][i..]);
+    }
+    roots.extend_from_slice(&eq.rhs);
+    let mut inputs = vec![model.time];
+    inputs.extend(model.coords.iter().map(|c| c.q));
+    inputs.extend(model.coords.iter().map(|c| c.qd));
+    let n_dynamic = inputs.len();
+    inputs.extend(model.params.iter().map(|p| p.symbol));
+    (roots, inputs, n_dynamic)
+}
+
+fn lagrangian_system(model: &mut Model) -> LagrangianSystem {
+    let lagrangian = model.lagrangian();
+    LagrangianSystem {
+        time: model.time,
+        coords: model
+            .coords
+            .iter()
+            .map(|c| Coordinate {
+                name: c.name.clone(),
+                q: c.q,
+                qd: c.qd,
+                qdd: c.qdd,
+            })
+            .collect(),
+        lagrangian,
+        dissipation: model.energies.dissipation,
+        power: model.energies.power,
+        forces: model.forces.clone(),
+    }
+}
+
+/// Median times of load, derive, codegen (lower + JIT) and the whole pipeline.
+struct PhaseTimes {
+    load: f64,
+    derive: f64,
+    codegen: f64,
+    pipeline: f64,
+    tape_ops: usize,
+}
+
+fn time_phases(src: &str, repeats: usize) -> Result<PhaseTimes, String> {
+    let (mut load, mut derive, mut codegen, mut pipeline) = (vec![], vec![], vec![], vec![]);
+    let mut tape_ops = 0;
+    for _ in 0..repeats {
+        let (loaded, t) = seconds(|| ergon_engine::load(src));
+        let mut model = loaded
+            .map_err(|_| "the generated model does not load".to_string())?
+            .model;
+        load.push(t);
+        let system = lagrangian_system(&mut model);
+        let (eq, t) = seconds(|| ergon_mech::derive(&mut model.pool, &system));
+        let eq = eq.map_err(|e| e.to_string())?;
+        derive.push(t);
+        let (roots, inputs, n_dyn) = dynamics_roots(&model, &eq);
+        let (jit, t) = seconds(|| {
+            let lowered = lower(&model.pool, &roots, &inputs, &inputs[..n_dyn], true)
+                .map_err(|e| e.to_string())?;
+            let ops = lowered.program.op_count();
+            JitFunction::compile(&lowered.program)
+                .map(|j| (j, ops))
+                .map_err(|e| e.to_string())
+        });
+        let (_jit, ops) = jit?;
+        tape_ops = ops;
+        codegen.push(t);
+        let (compiled, t) = seconds(|| {
+            let loaded = ergon_engine::load(src).map_err(|_| "load failed".to_string())?;
+            ergon_engine::compile(loaded.model, Backend::Jit).map_err(|e| e.to_string())
+        });
+        compiled?;
+        pipeline.push(t);
+    }
+    Ok(PhaseTimes {
+        load: median(load),
+        derive: median(derive),
+        codegen: median(codegen),
+        pipeline: median(pipeline),
+        tape_ops,
+    })
+}
+
+/// One simulation from the model's initial state to its stop time, observed only at the end
+/// (as `solve_ivp` without `t_eval`), so every tool takes the steps its error control wants.
+struct Simulation {
+    seconds: f64,
+    final_state: Vec<f64>,
+    steps: u64,
+    rejected: u64,
+    rhs_evals: u64,
+}
+
+fn simulate(
+    compiled: &Compiled,
+    method: &str,
+    rtol: f64,
+    atol: f64,
+) -> Result<(Simulation, Method), String> {
+    let opts = RunOptions {
+        method: Some(method.to_string()),
+        rtol: Some(rtol),
+        atol: Some(atol),
+        ..RunOptions::default()
+    };
+    let (values, _sim, method, mut settings) =
+        compiled.prepare(&opts).map_err(|e| e.to_string())?;
+    settings.print_interval = settings.t1 - settings.t0;
+    let mut y0 = values.x0.clone();
+    y0.extend_from_slice(&values.v0);
+    let mut final_state = y0.clone();
+    let start = Instant::now();
+    let mut sys = compiled.system(&values.params);
+    let stats = integrate(&mut sys, &y0, &settings, &mut |_t, y| {
+        final_state.copy_from_slice(y);
+        Flow::Continue
+    })
+    .map_err(|e| e.to_string())?;
+    let seconds = start.elapsed().as_secs_f64();
+    Ok((
+        Simulation {
+            seconds,
+            final_state,
+            steps: stats.steps,
+            rejected: stats.rejected,
+            rhs_evals: stats.rhs_evals,
+        },
+        method,
+    ))
+}
+
+fn read_points(path: &str, n: usize) -> Result<Vec<Vec<f64>>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+    let mut points = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let p: Result<Vec<f64>, _> = line.split_whitespace().map(str::parse::<f64>).collect();
+        let p = p.map_err(|_| format!("{path}:{}: not a list of numbers", k + 1))?;
+        if p.len() != 2 * n {
+            return Err(format!(
+                "{path}:{}: {} numbers, expected 2n = {}",
+                k + 1,
+                p.len(),
+                2 * n
+            ));
+        }
+        points.push(p);
+    }
+    Ok(points)
+}
+
+/// `M` (full, row-major) and `f` at `y` by the compiled code, and the largest difference
+/// from the symbolic tree evaluator at the same point.
+fn equations_at(
+    compiled: &Compiled,
+    params: &[f64],
+    y: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>, f64), String> {
+    let n = compiled.model.coords.len();
+    let n_mass = n * (n + 1) / 2;
+    let mut inputs = vec![0.0];
+    inputs.extend_from_slice(y);
+    inputs.extend_from_slice(params);
+    let mut out = vec![0.0; n_mass + n + compiled.discs().len()];
+    compiled.evaluator().eval(&inputs, &mut out);
+    let mut mass = vec![0.0; n * n];
+    let mut k = 0;
+    for i in 0..n {
+        for j in i..n {
+            mass[i * n + j] = out[k];
+            mass[j * n + i] = out[k];
+            k += 1;
+        }
+    }
+    let f = out[n_mass..n_mass + n].to_vec();
+    let model = &compiled.model;
+    let env = |s: ExprId| -> Option<f64> {
+        if s == model.time {
+            return Some(0.0);
+        }
+        if let Some(i) = model.coords.iter().position(|c| c.q == s) {
+            return Some(y[i]);
+        }
+        if let Some(i) = model.coords.iter().position(|c| c.qd == s) {
+            return Some(y[n + i]);
+        }
+        model
+            .params
+            .iter()
+            .position(|p| p.symbol == s)
+            .map(|i| params[i])
+    };
+    let mut tree_diff: f64 = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let v = model
+                .pool
+                .eval(compiled.equations.mass[i][j], &env)
+                .map_err(|e| e.to_string())?;
+            tree_diff = tree_diff.max((v - mass[i * n + j]).abs());
+        }
+        let v = model
+            .pool
+            .eval(compiled.equations.rhs[i], &env)
+            .map_err(|e| e.to_string())?;
+        tree_diff = tree_diff.max((v - f[i]).abs());
+    }
+    Ok((mass, f, tree_diff))
+}
+
+fn json_list(xs: &[f64]) -> String {
+    let items: Vec<String> = xs.iter().map(|x| format!("{x:e}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+/// One full run as a user makes it (load, compile, simulate with the first method), for
+/// whole-process timings: nothing is repeated or split.
+fn run_whole(a: &Args) -> Result<String, String> {
+    let src = nlink_pendulum(a.n, a.q0, a.stop);
+    let loaded = ergon_engine::load(&src).map_err(|_| "the generated model does not load")?;
+    let compiled = ergon_engine::compile(loaded.model, Backend::Jit).map_err(|e| e.to_string())?;
+    let method = a.methods.first().ok_or("no method given")?;
+    let (s, method) = simulate(&compiled, method, a.rtol, a.atol)?;
+    Ok(format!(
+        "{{\"n\": {}, \"method\": \"{}\", \"final\": {}}}",
+        a.n,
+        method.name(),
+        json_list(&s.final_state)
+    ))
+}
+
+fn run(a: &Args) -> Result<String, String> {
+    if a.whole {
+        return run_whole(a);
+    }
+    let src = nlink_pendulum(a.n, a.q0, a.stop);
+    let phases = time_phases(&src, a.repeats)?;
+    let loaded = ergon_engine::load(&src).map_err(|_| "the generated model does not load")?;
+    let compiled = ergon_engine::compile(loaded.model, Backend::Jit).map_err(|e| e.to_string())?;
+    let params = compiled
+        .model
+        .values(&[])
+        .map_err(|e| e.to_string())?
+        .params;
+
+    let mut sims = Vec::new();
+    for m in &a.methods {
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..a.repeats {
+            let (s, method) = simulate(&compiled, m, a.rtol, a.atol)?;
+            times.push(s.seconds);
+            last = Some((s, method));
+        }
+        let (s, method) = last.ok_or("no simulation ran")?;
+        sims.push(format!(
+            "\"{}\": {{\"seconds\": {:e}, \"steps\": {}, \"rejected\": {}, \"rhs_evals\": {}, \"final\": {}}}",
+            method.name(),
+            median(times),
+            s.steps,
+            s.rejected,
+            s.rhs_evals,
+            json_list(&s.final_state)
+        ));
+    }
+    let reference = if a.reference {
+        let (s, _) = simulate(&compiled, "dop853", 1e-13, 1e-15)?;
+        json_list(&s.final_state)
+    } else {
+        "null".to_string()
+    };
+
+    let mut evals = Vec::new();
+    if let Some(path) = &a.points {
+        for y in read_points(path, a.n)? {
+            let (m, f, tree) = equations_at(&compiled, &params, &y)?;
+            evals.push(format!(
+                "{{\"mass\": {}, \"f\": {}, \"tree_vs_compiled\": {tree:e}}}",
+                json_list(&m),
+                json_list(&f)
+            ));
+        }
+    }
+    Ok(format!(
+        concat!(
+            "{{\"n\": {}, \"repeats\": {}, \"rtol\": {:e}, \"atol\": {:e}, \"stop\": {:e}, ",
+            "\"q0\": {:e}, \"load_s\": {:e}, \"derive_s\": {:e}, \"codegen_s\": {:e}, ",
+            "\"pipeline_s\": {:e}, \"tape_ops\": {}, \"simulate\": {{{}}}, ",
+            "\"reference_final\": {}, \"evaluations\": [{}]}}"
+        ),
+        a.n,
+        a.repeats,
+        a.rtol,
+        a.atol,
+        a.stop,
+        a.q0,
+        phases.load,
+        phases.derive,
+        phases.codegen,
+        phases.pipeline,
+        phases.tape_ops,
+        sims.join(", "),
+        reference,
+        evals.join(", ")
+    ))
+}
+
+fn main() {
+    let result = parse_args().and_then(|a| run(&a));
+    match result {
+        Ok(json) => println!("{json}"),
+        Err(e) => {
+            eprintln!("timing: {e}");
+            std::process::exit(1);
+        }
+    }
+}

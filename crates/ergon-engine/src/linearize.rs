@@ -1,0 +1,273 @@
+//! Linearization of the first-order system `y = [q, q', s]` about a point: the exact state
+//! matrix (the compiled symbolic Jacobian of `crate::jacobian`, never finite differences,
+//! with the modes of the discontinuous terms set from the point), its eigenvalues, and the
+//! oscillatory modes; and the input matrix `B` of the declared inputs.
+
+use ergon_mech::{Coordinate, LagrangianSystem};
+use ergon_solve::{integrate, Flow, OdeSystem};
+use ergon_sym::ExprId;
+use ergon_tape::{Evaluate, Interpreter};
+use nalgebra::DMatrix;
+
+use crate::jacobian::solve_columns;
+use crate::lower::lower;
+use crate::pipeline::{Compiled, EngineError, RunOptions};
+
+/// The state matrix at a point and what it says about small motions.
+#[derive(Clone, Debug)]
+pub struct Linearization {
+    /// The time of the point.
+    pub t: f64,
+    /// The state: `q`, then `q'`, then the first-order states, named as in the model.
+    pub state_names: Vec<String>,
+    /// The state there.
+    pub state: Vec<f64>,
+    /// `A = ∂y'/∂y`, one row per state component (`2n + ns` of them).
+    pub a: Vec<Vec<f64>>,
+    /// `B = ∂y'/∂u`, one row per state component and one column per declared input (rows
+    /// are empty when the model declares none).
+    pub b: Vec<Vec<f64>>,
+    /// The inputs of `B`'s columns, named as in the model.
+    pub input_names: Vec<String>,
+    /// Eigenvalues of `A` as `(re, im)`, sorted by magnitude, then by imaginary part.
+    pub eigenvalues: Vec<(f64, f64)>,
+    /// One entry per complex-conjugate pair (im > 0 taken).
+    pub oscillations: Vec<Oscillation>,
+}
+
+/// An oscillatory pair of eigenvalues `σ ± iω`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Oscillation {
+    /// Undamped natural frequency `|λ|/(2π)`, in Hz.
+    pub natural_hz: f64,
+    /// Damping ratio `−σ/|λ|`.
+    pub damping_ratio: f64,
+    /// Damped frequency `ω/(2π)`, in Hz.
+    pub damped_hz: f64,
+}
+
+impl Compiled {
+    /// Linearize about the initial point, or about the state the run reaches at `at`.
+    pub fn linearize(
+        &mut self,
+        opts: &RunOptions,
+        at: Option<f64>,
+    ) -> Result<Linearization, EngineError> {
+        let (values, _sim, _method, mut settings) = self.prepare(opts)?;
+        let mut y = values.y0();
+        let dim = y.len();
+        let mut t = settings.t0;
+        let mut sys = self.system(&values.params);
+        if let Some(at) = at.filter(|&a| a != settings.t0) {
+            if !at.is_finite() || at <= settings.t0 {
+                return Err(EngineError::Linearize(format!(
+                    "--at {at}: the time must be after the start time {}",
+                    settings.t0
+                )));
+            }
+            settings.t1 = at;
+            settings.print_interval = at - settings.t0;
+            let mut last = y.clone();
+            let mut observer = |_t: f64, s: &[f64]| {
+                last.copy_from_slice(s);
+                Flow::Continue
+            };
+            integrate(&mut sys, &y, &settings, &mut observer)
+                .map_err(|e| EngineError::Linearize(format!("the run to t = {at} failed: {e}")))?;
+            y = last;
+            t = at;
+        }
+        let fail = |e: ergon_solve::SystemError| {
+            EngineError::Linearize(format!("at t = {t}: {}", e.message))
+        };
+        sys.update_modes(t, &y).map_err(fail)?;
+        let mut jac = vec![0.0; dim * dim];
+        sys.fill_jacobian(t, &y, &mut jac).map_err(fail)?;
+        let a: Vec<Vec<f64>> = jac.chunks(dim.max(1)).map(|r| r.to_vec()).collect();
+        let mut dy = vec![0.0; dim];
+        sys.rhs(t, &y, &mut dy).map_err(fail)?;
+        let mass = sys.mass_upper(t, &y);
+        let (b, input_names) = self.input_matrix(t, &y, &dy, &mass, &values.params)?;
+        let eigenvalues = eigenvalues(&a);
+        let oscillations = eigenvalues
+            .iter()
+            .filter(|(_, im)| *im > 0.0)
+            .map(|&(re, im)| {
+                let mag = re.hypot(im);
+                Oscillation {
+                    natural_hz: mag / (2.0 * std::f64::consts::PI),
+                    damping_ratio: -re / mag,
+                    damped_hz: im / (2.0 * std::f64::consts::PI),
+                }
+            })
+            .collect();
+        Ok(Linearization {
+            t,
+            state_names: self.model.state_names(),
+            state: y,
+            a,
+            b,
+            input_names,
+            eigenvalues,
+            oscillations,
+        })
+    }
+}
+
+impl Compiled {
+    /// `B = ∂y'/∂u` at the point `(t, y)` with `y' = dy` and the packed mass matrix `mass`:
+    /// the equations are derived again with the inputs as symbols, `∂q''/∂u = M⁻¹·∂r/∂u` and
+    /// `∂s'/∂u = ∂g/∂u + ∂g/∂q''·∂q''/∂u`. An input inside a momentum `∂L/∂q'` contributes
+    /// through its value only (its rate `u'` would be another input).
+    fn input_matrix(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dy: &[f64],
+        mass: &[f64],
+        params: &[f64],
+    ) -> Result<(Vec<Vec<f64>>, Vec<String>), EngineError> {
+        let dim = y.len();
+        let (n, ns) = (self.model.coords.len(), self.model.states.len());
+        let Some(sym) = self.symbolic.clone() else {
+            return Ok((vec![Vec::new(); dim], Vec::new()));
+        };
+        let m = self.model.inputs.len();
+        let bad = |e: String| EngineError::Linearize(format!("the input matrix: {e}"));
+        let pool = &mut self.model.pool;
+        let lagrangian = match sym.energies.lagrangian {
+            Some(l) => l,
+            None => {
+                let t_ = sym.energies.kinetic.unwrap_or_else(|| pool.zero());
+                match sym.energies.potential {
+                    Some(v) => pool.sub(t_, v),
+                    None => t_,
+                }
+            }
+        };
+        let system = LagrangianSystem {
+            time: self.model.time,
+            coords: self
+                .model
+                .coords
+                .iter()
+                .map(|c| Coordinate {
+                    name: c.name.clone(),
+                    q: c.q,
+                    qd: c.qd,
+                    qdd: c.qdd,
+                })
+                .collect(),
+            lagrangian,
+            dissipation: sym.energies.dissipation,
+            power: sym.energies.power,
+            forces: sym.forces.clone(),
+        };
+        let eq = ergon_mech::derive(pool, &system).map_err(|e| bad(e.to_string()))?;
+        let us: Vec<ExprId> = self.model.inputs.iter().map(|u| u.symbol).collect();
+        let mut roots = Vec::with_capacity((n + ns) * m + ns * n + m);
+        for i in 0..n {
+            let mut terms = vec![eq.rhs[i]];
+            for (j, c) in self.model.coords.iter().enumerate() {
+                let m_a = pool.mul(eq.mass[i][j], c.qdd);
+                terms.push(pool.neg(m_a));
+            }
+            let r = pool.sum(&terms);
+            for &u in &us {
+                roots.push(pool.diff(r, u));
+            }
+        }
+        for &g in &sym.rates {
+            for &u in &us {
+                roots.push(pool.diff(g, u));
+            }
+        }
+        for &g in &sym.rates {
+            for c in &self.model.coords {
+                roots.push(pool.diff(g, c.qdd));
+            }
+        }
+        // The inputs' values at the point (their definitions, substituted).
+        roots.extend(self.model.inputs.iter().map(|u| u.value));
+        let mut inputs = vec![self.model.time];
+        inputs.extend(self.model.coords.iter().map(|c| c.q));
+        inputs.extend(self.model.coords.iter().map(|c| c.qd));
+        inputs.extend(self.model.coords.iter().map(|c| c.qdd));
+        inputs.extend(self.model.states.iter().map(|s| s.symbol));
+        inputs.extend(self.model.params.iter().map(|p| p.symbol));
+        inputs.extend_from_slice(&us);
+        let program = lower(pool, &roots, &inputs, &[], false)
+            .map_err(|e| EngineError::Compile(e.to_string()))?
+            .program;
+        let mut eval =
+            Interpreter::new(&program).map_err(|e| EngineError::Compile(e.to_string()))?;
+        let mut x_in = vec![t];
+        x_in.extend_from_slice(&y[..2 * n]);
+        x_in.extend_from_slice(&dy[n..2 * n]);
+        x_in.extend_from_slice(&y[2 * n..]);
+        x_in.extend_from_slice(params);
+        let u_base = x_in.len();
+        x_in.extend(std::iter::repeat_n(0.0, m));
+        let mut out = vec![0.0; program.outputs.len()];
+        // First the inputs' values (they do not depend on the input symbols), then B.
+        eval.eval(&x_in, &mut out);
+        let u_at = out[out.len() - m..].to_vec();
+        x_in[u_base..].copy_from_slice(&u_at);
+        eval.eval(&x_in, &mut out);
+        let x = solve_columns(mass, n, &out[..n * m], m).map_err(bad)?;
+        let (dgu, dga) = (
+            &out[n * m..(n + ns) * m],
+            &out[(n + ns) * m..(n + ns) * m + ns * n],
+        );
+        let mut b = vec![vec![0.0; m]; dim];
+        for i in 0..n {
+            b[n + i].copy_from_slice(&x[i * m..(i + 1) * m]);
+        }
+        for i in 0..ns {
+            for k in 0..m {
+                let mut v = dgu[i * m + k];
+                for j in 0..n {
+                    v += dga[i * n + j] * x[j * m + k];
+                }
+                b[2 * n + i][k] = v;
+            }
+        }
+        if b.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(EngineError::Linearize(format!(
+                "at t = {t}: the input matrix has a non-finite entry"
+            )));
+        }
+        let names = self.model.inputs.iter().map(|u| u.name.clone()).collect();
+        Ok((b, names))
+    }
+}
+
+/// Eigenvalues of a square matrix (real Schur form), sorted by magnitude then imaginary part.
+/// Parts below 1e-14 of the largest magnitude are rounding and are cleared, so a real
+/// eigenvalue prints as real.
+fn eigenvalues(a: &[Vec<f64>]) -> Vec<(f64, f64)> {
+    let m = a.len();
+    if m == 0 {
+        return Vec::new();
+    }
+    let mat = DMatrix::from_fn(m, m, |i, j| a[i][j]);
+    let mut ev: Vec<(f64, f64)> = mat
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| (z.re, z.im))
+        .collect();
+    let scale = ev.iter().map(|(r, i)| r.hypot(*i)).fold(0.0, f64::max);
+    for (re, im) in &mut ev {
+        if re.abs() <= 1e-14 * scale {
+            *re = 0.0;
+        }
+        if im.abs() <= 1e-14 * scale {
+            *im = 0.0;
+        }
+    }
+    ev.sort_by(|x, y| {
+        let (mx, my) = (x.0.hypot(x.1), y.0.hypot(y.1));
+        mx.total_cmp(&my).then(x.1.total_cmp(&y.1))
+    });
+    ev
+}
