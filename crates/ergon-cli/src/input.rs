@@ -44,13 +44,17 @@ impl Input {
         );
     }
 
-    /// Report an engine error, with its span when it has one.
+    /// Report an engine error, with its span when it has one. An initialization that does
+    /// not converge is a failed simulation (exit 2): the model itself is valid.
     pub fn engine_error(&self, e: &EngineError) -> Exit {
         match e.to_diagnostic() {
             Some(d) => self.render(&[d]),
             None => report_error(&e.to_string()),
         }
-        Exit(1)
+        match e {
+            EngineError::Init { .. } => Exit(2),
+            _ => Exit(1),
+        }
     }
 }
 

@@ -6,6 +6,7 @@ mod emit;
 mod input;
 mod linearize;
 mod run;
+mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -50,6 +51,9 @@ enum Command {
     /// Linearize about the initial point (or a later time): state matrix, eigenvalues,
     /// natural frequencies and damping ratios.
     Linearize(linearize::LinearizeArgs),
+    /// Run the model once per combination of swept values, in parallel: one CSV per case,
+    /// summary.csv, and optionally the frequency response with a Bode plot.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Flags that change how a simulation is run (shared by `run` and `emit`).
@@ -111,6 +115,7 @@ fn main() -> ExitCode {
         Command::Convert { deck, output } => convert(&deck, output.as_deref()),
         Command::Emit(args) => emit::emit(&args),
         Command::Linearize(args) => linearize::linearize(&args),
+        Command::Sweep(args) => sweep::sweep(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -77,6 +77,10 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
         let _ = ergon_output::write_listing(&mut lock, &table, &format);
         let _ = lock.flush();
     }
+    if let Some((at, message)) = &run.stopped {
+        // A stop is the model's own ending (DDTS aborts a case this way), not a failure.
+        eprintln!("note: stopped at t = {at}: {message}");
+    }
     if let Some(at) = run.stats.stiff_switch_at {
         eprintln!("note: the problem became stiff at t = {at}; continued with rodas");
     }

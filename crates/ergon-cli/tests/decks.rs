@@ -5,8 +5,11 @@
 //! Agreement is measured as the largest absolute difference over every value of every
 //! row: the deck problems are O(1), so 1e-7 absolute is what the acceptance asks for.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+use common::{ergon, root, scratch, stderr, stdout};
 
 /// Tight tolerances of the acceptance: `--rtol 1e-10 --atol 1e-12` must agree to this.
 const TIGHT: f64 = 1e-7;
@@ -14,32 +17,6 @@ const TIGHT: f64 = 1e-7;
 const DECK_SETTINGS: f64 = 1e-3;
 /// A converted model must reproduce the deck's own run to this.
 const CONVERTED: f64 = 1e-12;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn ergon(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ergon"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the ergon binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ergon-decks-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 /// A CSV file as (header, rows); a `#` line (an incomplete run) is an error.
 fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {

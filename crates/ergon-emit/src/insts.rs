@@ -123,17 +123,20 @@ pub(crate) fn render(inst: &Inst, lang: Lang, input: &dyn Fn(u32) -> String) -> 
 fn unary_name(f: UnaryFn, lang: Lang) -> &'static str {
     use UnaryFn::*;
     match lang {
-        Lang::C => match f {
-            Sqrt => "sqrt",
-            Sin => "sin",
-            Cos => "cos",
-            Tan => "tan",
-            Exp => "exp",
-            Ln => "log",
-            Atan => "atan",
-            Tanh => "tanh",
-            Abs => "fabs",
-            Trunc => "trunc",
+        // C and Fortran share the names of libm, but for two.
+        Lang::C | Lang::Fortran => match (f, lang) {
+            (Abs, Lang::C) => "fabs",
+            (Abs, _) => "abs",
+            (Trunc, Lang::C) => "trunc",
+            (Trunc, _) => "aint",
+            (Sqrt, _) => "sqrt",
+            (Sin, _) => "sin",
+            (Cos, _) => "cos",
+            (Tan, _) => "tan",
+            (Exp, _) => "exp",
+            (Ln, _) => "log",
+            (Atan, _) => "atan",
+            (Tanh, _) => "tanh",
         },
         Lang::Rust => match f {
             Sqrt => "f64::sqrt",
@@ -159,18 +162,6 @@ fn unary_name(f: UnaryFn, lang: Lang) -> &'static str {
             Tanh => "math.tanh",
             Abs => "abs",
             Trunc => "e_trunc",
-        },
-        Lang::Fortran => match f {
-            Sqrt => "sqrt",
-            Sin => "sin",
-            Cos => "cos",
-            Tan => "tan",
-            Exp => "exp",
-            Ln => "log",
-            Atan => "atan",
-            Tanh => "tanh",
-            Abs => "abs",
-            Trunc => "aint",
         },
     }
 }

@@ -7,8 +7,9 @@
 //! depend on the CLI, files or terminal I/O. The code generators are hand-written because
 //! the generated driver must reproduce Ergon's own integrator step for step (print-time
 //! landing, the LEANS halve/double rule, Hairer's controller, switch location on frozen
-//! modes), which no template or transpiler crate knows about; the driver of each language is
-//! a fixed text in `src/runtime/`, kept beside the Rust driver it mirrors.
+//! modes), which no template or transpiler crate knows about; the driver and scalar helpers
+//! of each language are fixed texts in `src/runtime/`, kept beside the Rust ones they mirror,
+//! and the rest is one walk (`program.rs`) spelled through each language's `Syntax`.
 
 mod c;
 mod error;
@@ -16,8 +17,10 @@ mod fortran;
 mod insts;
 mod names;
 mod plan;
+mod program;
 mod python;
 mod rust;
+mod syntax;
 
 pub use error::{EmitError, SUPPORTED_METHODS};
 
@@ -84,10 +87,11 @@ pub struct EmitOptions {
 /// Writes the program text for `compiled` run with `opts`.
 pub fn emit(compiled: &Compiled, opts: &EmitOptions) -> Result<String, EmitError> {
     let plan = plan::Plan::new(compiled, opts)?;
-    match opts.lang {
-        Lang::C => c::write(&plan),
-        Lang::Rust => rust::write(&plan),
-        Lang::Python => python::write(&plan),
-        Lang::Fortran => fortran::write(&plan),
-    }
+    let syntax: &dyn syntax::Syntax = match opts.lang {
+        Lang::C => &c::C,
+        Lang::Rust => &rust::Rust,
+        Lang::Python => &python::Python,
+        Lang::Fortran => &fortran::Fortran,
+    };
+    Ok(program::write(&plan, syntax))
 }

@@ -189,6 +189,12 @@ impl<'a> Plan<'a> {
             _ => return Err(unsupported()),
         };
         let model = &c.model;
+        if !model.events.is_empty() {
+            // The generated drivers have no event handling (nor sticking).
+            return Err(EmitError::UnsupportedModel(
+                "events (`when` statements)".to_string(),
+            ));
+        }
         if !model.states.is_empty() {
             // The generated drivers integrate y = [q, q'] only.
             return Err(EmitError::UnsupportedModel(format!(

@@ -11,6 +11,8 @@
 //! knows nothing of command-line flags, file formats of the output, or exit codes — those
 //! belong to the `ergon` binary.
 
+mod events;
+mod init;
 mod jacobian;
 mod linearize;
 pub mod lower;

@@ -79,6 +79,9 @@ pub struct Disc {
     pub kind: DiscKind,
     /// The expression that switches, for messages (for example the velocity in `sign(1, q')`).
     pub what: String,
+    /// Whether the mode is the sign of a `sign(a, b)` term (a jump, such as Coulomb
+    /// friction, which can stick) rather than of `abs`, `min`, `max` or a comparison.
+    pub sign_term: bool,
 }
 
 /// What a frozen discontinuity switches on, so that a program derived from the same
@@ -258,6 +261,7 @@ impl Lowerer<'_> {
         self.discs.push(Disc {
             kind,
             what: self.pool.display(what).to_string(),
+            sign_term: false,
         });
         self.keys.push(key);
         self.guards.push(g);
@@ -506,7 +510,11 @@ impl Lowerer<'_> {
                 let b = args[1];
                 let rb = self.expr(b)?;
                 if self.frozen(b) {
+                    let before = self.discs.len();
                     let m = self.mode(DiscKind::Sign, rb, b, DiscKey::Sign(b));
+                    if let Some(d) = self.discs.get_mut(before) {
+                        d.sign_term = true;
+                    }
                     Ok(self.push(Inst::Mul(m, mag)))
                 } else {
                     Ok(self.push(Inst::Sign(mag, rb)))

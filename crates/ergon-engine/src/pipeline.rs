@@ -11,8 +11,10 @@ use ergon_tape::{Evaluate, Interpreter, JitFunction, Program};
 
 use std::sync::Arc;
 
+use crate::events::EventCode;
+use crate::init::InitCode;
 use crate::jacobian::{JacobianSource, Recipe};
-use crate::lower::{lower, Disc, UnboundSymbol};
+use crate::lower::{lower, Disc, DiscKey, DiscKind, UnboundSymbol};
 use crate::system::{MechSystem, Rates};
 
 /// A model that parsed and elaborated, with its warnings.
@@ -112,6 +114,15 @@ pub enum EngineError {
     /// The system could not be linearized at the requested point.
     #[error("cannot linearize: {0}")]
     Linearize(String),
+    /// An `init` statement could not be solved (Newton's method did not converge), or an
+    /// override conflicts with one.
+    #[error("{message}")]
+    Init {
+        /// What happened: the iterations, the residual reached and the unknowns' values.
+        message: String,
+        /// The `init` statement, when the failure is its own.
+        span: Option<Span>,
+    },
 }
 
 impl EngineError {
@@ -125,6 +136,11 @@ impl EngineError {
             EngineError::Values(ValuesError::NotFinite { span: Some(s), .. }) => {
                 (*s, "defined here", None)
             }
+            EngineError::Init { span: Some(s), .. } => (
+                *s,
+                "this `init`",
+                Some("give other starting values (the written initial values, or `--set NAME=VALUE`), or check that the equations have a real solution".to_string()),
+            ),
             EngineError::UnknownMethod { span: Some(s), .. } => (
                 *s,
                 "not a method",
@@ -161,6 +177,10 @@ pub struct Compiled {
     jit: Option<JitFunction>,
     jacobian: Arc<JacobianSource>,
     pub(crate) symbolic: Option<SymbolicParts>,
+    events: Option<Arc<EventCode>>,
+    /// For each dynamics disc, the coordinate whose velocity it is the sign of, if any.
+    velocity_signs: Vec<Option<usize>>,
+    init: InitCode,
 }
 
 /// The energies, forces and state derivatives with the inputs as symbols, kept for the input
@@ -207,6 +227,26 @@ fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
     model.lets.iter_mut().for_each(|(_, e)| sub(e));
     model.states.iter_mut().for_each(|s| sub(&mut s.rate));
     model.outputs.iter_mut().for_each(|o| sub(&mut o.expr));
+    model
+        .inits
+        .iter_mut()
+        .for_each(|i| i.residuals.iter_mut().for_each(&mut sub));
+    for ev in &mut model.events {
+        sub(&mut ev.condition);
+        sub(&mut ev.guard);
+        match &mut ev.action {
+            ergon_model::EventAction::Stop(pieces) => {
+                for p in pieces {
+                    if let ergon_model::MessagePiece::Value(e, _) = p {
+                        sub(e);
+                    }
+                }
+            }
+            ergon_model::EventAction::Set(resets) => {
+                resets.iter_mut().for_each(|r| sub(&mut r.value))
+            }
+        }
+    }
     model.symbolic_inputs = false;
     Some(parts)
 }
@@ -252,6 +292,7 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         };
         EngineError::Mech { error, span }
     })?;
+    let init = InitCode::build(&mut model, &equations)?;
     let n = model.coords.len();
     let mut roots: Vec<ExprId> = Vec::with_capacity(n * (n + 1) / 2 + n);
     for i in 0..n {
@@ -311,6 +352,21 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         ),
         Backend::Interpreter => (None, None),
     };
+    // Sign terms of a velocity can stick (Coulomb friction).
+    let velocity_signs: Vec<Option<usize>> = lowered
+        .keys
+        .iter()
+        .zip(&lowered.discs)
+        .map(|(k, d)| match (k, d.kind) {
+            (DiscKey::Sign(e), DiscKind::Sign) if d.sign_term => {
+                model.coords.iter().position(|c| c.qd == *e)
+            }
+            _ => None,
+        })
+        .collect();
+    let events = EventCode::compile(&model, backend)
+        .map_err(EngineError::Compile)?
+        .map(Arc::new);
     let mut keys = lowered.keys.clone();
     keys.extend_from_slice(&rates.keys);
     let recipe = Recipe {
@@ -337,6 +393,9 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         jit,
         jacobian: Arc::new(JacobianSource::new(recipe)),
         symbolic,
+        init,
+        events,
+        velocity_signs,
     })
 }
 
@@ -382,6 +441,9 @@ pub struct Run {
     pub notices: Vec<String>,
     /// Set when the run failed; the rows up to the failure are kept.
     pub failure: Option<RunFailure>,
+    /// Set when a `stop` event ended the run: its time and message. The run succeeded, and
+    /// its rows end at that time.
+    pub stopped: Option<(f64, String)>,
 }
 
 impl Compiled {
@@ -463,6 +525,8 @@ impl Compiled {
             rates,
             Some(Arc::clone(&self.jacobian)),
         )
+        .with_events(self.events.clone())
+        .with_stiction(&self.velocity_signs)
     }
 
     /// The values and settings of a run, checked.
@@ -470,8 +534,13 @@ impl Compiled {
         &self,
         opts: &RunOptions,
     ) -> Result<(Values, SimValues, Method, Settings), EngineError> {
-        let values = self.model.values(&opts.overrides)?;
+        let mut values = self.model.values(&opts.overrides)?;
         let sim = self.model.sim_values(&values.params)?;
+        if !self.init.is_empty() {
+            // The written values (and overrides) are Newton's starting point.
+            self.init
+                .solve(&self.model, &opts.overrides, sim.start, &mut values)?;
+        }
         let (name, span) = match &opts.method {
             Some(m) => (m.clone(), None),
             None => match &self.model.sim.method {
@@ -582,7 +651,17 @@ impl Compiled {
             rows.push(row);
             Flow::Continue
         };
-        let result = integrate(&mut sys, &y0, settings, &mut observer);
+        // An event whose condition holds at the start fires there.
+        let mut y0 = y0;
+        let result = if sys.initial_events(settings.t0, &mut y0) == Flow::Stop {
+            observer(settings.t0, &y0);
+            Ok(Stats {
+                stopped_at: Some(settings.t0),
+                ..Stats::default()
+            })
+        } else {
+            integrate(&mut sys, &y0, settings, &mut observer)
+        };
         let mut columns = vec!["t".to_string()];
         columns.extend(self.model.outputs.iter().map(|o| o.name.clone()));
         let notices = method.notice().into_iter().collect();
@@ -590,6 +669,7 @@ impl Compiled {
             Ok(stats) => (stats, None),
             Err(e) => (Stats::default(), Some(self.describe_failure(&e, &mut sys))),
         };
+        let stopped = sys.stopped().cloned();
         Run {
             columns,
             rows,
@@ -597,6 +677,7 @@ impl Compiled {
             method,
             notices,
             failure,
+            stopped,
         }
     }
 
@@ -634,7 +715,7 @@ impl Compiled {
             IntegrationError::Chattering { t, y, guard } => (
                 *t,
                 format!(
-                    "`{}` switches back and forth at t = {t} without the solution moving on (sticking is not handled yet) ({})",
+                    "`{}` switches back and forth at t = {t} without the solution moving on (only `sign(a, x')` of one velocity can stick) ({})",
                     sys.guard_name(*guard),
                     state(y)
                 ),

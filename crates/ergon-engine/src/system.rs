@@ -4,11 +4,16 @@
 
 use std::sync::Arc;
 
-use ergon_solve::{LinearError, MassSolver, OdeSystem, SystemError};
+use ergon_solve::{Flow, LinearError, MassSolver, OdeSystem, SystemError};
 use ergon_tape::Evaluate;
 
+use crate::events::{EventCode, EventPart};
 use crate::jacobian::{JacobianCode, JacobianSource};
 use crate::lower::Disc;
+
+mod stiction;
+
+use stiction::Stiction;
 
 /// The rates program of a model with first-order states and its inputs.
 pub(crate) struct Rates {
@@ -40,6 +45,10 @@ pub struct MechSystem {
     jac_work: Option<JacWork>,
     /// Evaluations of the compiled right-hand side.
     pub evals: u64,
+    /// The model's events, if it has any.
+    events: Option<EventPart>,
+    /// Sticking of friction on velocities.
+    stiction: Stiction,
 }
 
 struct RatePart {
@@ -115,6 +124,38 @@ impl MechSystem {
             jacobian,
             jac_work: None,
             evals: 0,
+            events: None,
+            stiction: Stiction::default(),
+        }
+    }
+
+    /// Adds the model's events (guards after those of the discontinuities).
+    pub(crate) fn with_events(mut self, code: Option<Arc<EventCode>>) -> Self {
+        let params = self.inputs[1 + 2 * self.n + self.ns..self.mode_base].to_vec();
+        self.events = code.map(|c| EventPart::new(c, &params));
+        self
+    }
+
+    /// Lets the sign terms of velocities stick: `velocity_of[k]` is the coordinate whose
+    /// velocity dynamics disc `k` is the sign of, if it is one.
+    pub(crate) fn with_stiction(mut self, velocity_of: &[Option<usize>]) -> Self {
+        self.stiction = Stiction::new(self.n, velocity_of);
+        self
+    }
+
+    /// The time and message of the `stop` event that ended the last run, if one did.
+    pub fn stopped(&self) -> Option<&(f64, String)> {
+        self.events.as_ref().and_then(|e| e.stopped.as_ref())
+    }
+
+    /// Acts on the events whose conditions hold at the initial point (they fire at the
+    /// start): resets change `y`; returns [`Flow::Stop`] for a stop.
+    pub fn initial_events(&mut self, t: f64, y: &mut [f64]) -> Flow {
+        let stop = self.events.as_mut().is_some_and(|ev| ev.fire(t, y, true));
+        if stop {
+            Flow::Stop
+        } else {
+            Flow::Continue
         }
     }
 
@@ -173,12 +214,14 @@ impl MechSystem {
 
     /// Describe the `i`-th guard, for messages.
     pub fn guard_name(&self, i: usize) -> &str {
-        match self.discs.get(i) {
-            Some(d) => &d.what,
-            None => match &self.rates {
-                Some(r) => &r.discs[i - self.discs.len()].what,
-                None => "",
-            },
+        let nd = self.discs.len();
+        let nr = self.rates.as_ref().map_or(0, |r| r.discs.len());
+        if i < nd {
+            &self.discs[i].what
+        } else if i < nd + nr {
+            self.rates.as_ref().map_or("", |r| &r.discs[i - nd].what)
+        } else {
+            self.events.as_ref().map_or("", |e| e.what(i - nd - nr))
         }
     }
 
@@ -252,6 +295,9 @@ impl MechSystem {
                 let base = self.n_mass + self.n;
                 let mut changed = false;
                 for (i, d) in self.discs.iter().enumerate() {
+                    if self.stiction.fixed.get(i).is_some_and(|f| f.is_some()) {
+                        continue;
+                    }
                     let m = d.kind.mode_of(self.outputs[base + i]);
                     if self.inputs[self.mode_base + i] != m {
                         self.inputs[self.mode_base + i] = m;
@@ -395,8 +441,7 @@ impl OdeSystem for MechSystem {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SystemError> {
         let (n, ns) = (self.n, self.ns);
-        self.run(t, y);
-        self.solve()?;
+        self.dynamics(t, y)?;
         dy[..n].copy_from_slice(&y[n..2 * n]);
         dy[n..2 * n].copy_from_slice(&self.qdd);
         if ns > 0 {
@@ -417,19 +462,36 @@ impl OdeSystem for MechSystem {
     }
 
     fn n_guards(&self) -> usize {
-        self.discs.len() + self.rates.as_ref().map_or(0, |r| r.discs.len())
+        self.discs.len()
+            + self.rates.as_ref().map_or(0, |r| r.discs.len())
+            + self.events.as_ref().map_or(0, |e| e.len())
     }
 
     fn guards(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SystemError> {
-        self.run(t, y);
+        let stuck = self.stiction.any_stuck();
+        if stuck {
+            self.dynamics(t, y)?;
+        } else {
+            self.run(t, y);
+        }
         let base = self.n_mass + self.n;
         for (i, d) in self.discs.iter().enumerate() {
-            g[i] = d
-                .kind
-                .distance(self.inputs[self.mode_base + i], self.outputs[base + i]);
+            g[i] = match self.stiction.stuck_guard(i) {
+                Some(h) => h,
+                None => d
+                    .kind
+                    .distance(self.inputs[self.mode_base + i], self.outputs[base + i]),
+            };
         }
-        if self.rates.as_ref().is_some_and(|r| !r.discs.is_empty()) {
-            self.solve()?;
+        let nr = self.rates.as_ref().map_or(0, |r| r.discs.len());
+        if let Some(ev) = self.events.as_mut() {
+            let at = self.discs.len() + nr;
+            ev.guards(t, y, &mut g[at..]);
+        }
+        if nr > 0 {
+            if !stuck {
+                self.solve()?;
+            }
             self.run_rates(t, y);
             let nd = self.discs.len();
             let r = self.rates.as_ref().expect("checked above");
@@ -443,17 +505,35 @@ impl OdeSystem for MechSystem {
     }
 
     fn update_modes(&mut self, t: f64, y: &[f64]) -> Result<(), SystemError> {
+        self.stiction_hold(y);
         self.settle(t, y, false)?;
+        if self.stiction_decide(t, y)? {
+            self.settle(t, y, false)?;
+        }
         if self.rates.as_ref().is_some_and(|r| !r.discs.is_empty()) {
-            self.run(t, y);
-            self.solve()?;
+            self.dynamics(t, y)?;
             self.settle(t, y, true)?;
+        }
+        if let Some(ev) = self.events.as_mut() {
+            ev.initialize(t, y);
         }
         Ok(())
     }
 
+    fn after_switch(&mut self, t: f64, y: &mut [f64]) -> Result<Flow, SystemError> {
+        if let Some(ev) = self.events.as_mut() {
+            if ev.fire(t, y, false) {
+                return Ok(Flow::Stop);
+            }
+        }
+        self.stiction_after_switch(t, y)?;
+        Ok(Flow::Continue)
+    }
+
     fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut [f64]) -> Result<bool, SystemError> {
-        if self.jacobian.is_none() {
+        // A stuck coordinate's friction depends on the state through the solve for it,
+        // which the compiled derivatives do not see: differences are exact enough.
+        if self.jacobian.is_none() || self.stiction.any_stuck() {
             return Ok(false);
         }
         self.fill_jacobian(t, y, jac)?;
@@ -466,7 +546,7 @@ impl OdeSystem for MechSystem {
         y: &[f64],
         dfdt: &mut [f64],
     ) -> Result<bool, SystemError> {
-        if self.jacobian.is_none() {
+        if self.jacobian.is_none() || self.stiction.any_stuck() {
             return Ok(false);
         }
         self.fill_time_derivative(t, y, dfdt)?;

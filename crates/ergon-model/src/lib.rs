@@ -13,10 +13,12 @@
 //! mechanics, compilation, numerics or output: a model is data.
 
 mod elaborate;
+mod event;
 mod value;
 mod values;
 
 pub use elaborate::{elaborate, elaborate_with, ElabOptions};
+pub use event::{render_message, Event, EventAction, MessagePiece, Reset, ResetTarget};
 pub use values::{SimValues, Values, ValuesError};
 
 use ergon_sym::{ExprId, Pool};
@@ -182,6 +184,39 @@ pub struct Family {
     pub span: Span,
 }
 
+/// An initial value that an `init` statement solves for.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Unknown {
+    /// The initial position of coordinate `i`.
+    Position(usize),
+    /// The initial velocity of coordinate `i`.
+    Velocity(usize),
+    /// The initial value of state `i`.
+    State(usize),
+    /// The value of parameter `i` (for the whole run).
+    Param(usize),
+}
+
+/// One `init` statement: unknowns and as many residuals, zero at the solution, solved by
+/// Newton's method before the run starts (statements in order, each from the values the
+/// earlier ones found).
+#[derive(Clone, Debug)]
+pub struct Init {
+    /// `init steady` (rates set to zero) rather than `init solve`.
+    pub steady: bool,
+    /// The unknowns, in order, one per residual.
+    pub unknowns: Vec<Unknown>,
+    /// The residuals: expressions in `t`, `q`, `q'`, `q''`, states and parameters (state
+    /// derivatives are replaced by their equations; accelerations are those of Lagrange's
+    /// equations at the point). `init steady` gives `x''` for a coordinate and the state's
+    /// derivative for a state; `init solve` gives `LHS - RHS` of each equation.
+    pub residuals: Vec<ExprId>,
+    /// Coordinates whose initial velocity `init steady x` sets to 0.
+    pub at_rest: Vec<usize>,
+    /// The whole statement.
+    pub span: Span,
+}
+
 /// A checked model, ready for derivation.
 #[derive(Clone)]
 pub struct Model {
@@ -221,9 +256,23 @@ pub struct Model {
     /// Whether the expressions use the inputs' symbols rather than their definitions
     /// ([`ElabOptions::symbolic_inputs`]); a compiler substitutes the definitions.
     pub symbolic_inputs: bool,
+    /// The `init` statements, in order.
+    pub inits: Vec<Init>,
+    /// The events (`when` statements, one per element of a looped one), in order.
+    pub events: Vec<Event>,
 }
 
 impl Model {
+    /// The name of an unknown as the user writes it: `x`, `x'`, `p1`, `k`.
+    pub fn unknown_name(&self, u: Unknown) -> String {
+        match u {
+            Unknown::Position(i) => self.coords[i].name.clone(),
+            Unknown::Velocity(i) => format!("{}'", self.coords[i].name),
+            Unknown::State(i) => self.states[i].name.clone(),
+            Unknown::Param(i) => self.params[i].name.clone(),
+        }
+    }
+
     /// Where the energy statement `name` (`"T"`, `"V"`, `"D"`, `"L"`, `"P"`) was written.
     pub fn energy_span(&self, name: &str) -> Option<Span> {
         self.energy_spans

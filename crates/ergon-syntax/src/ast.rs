@@ -321,6 +321,54 @@ pub struct StateItem {
     pub deriv: Expr,
 }
 
+/// Which form an `init` statement has.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum InitMode {
+    /// `init steady x, p1`: the system at rest in the listed unknowns (`x'' = 0` with
+    /// `x' = 0` for a position, `x'' = 0` for a velocity, `p1' = 0` for a state).
+    Steady,
+    /// `init solve a, b : EQ1 = EQ2, ...`: equations written out.
+    Solve,
+}
+
+/// One unknown of an `init` statement: a name (`x`, `x'`, a state, a parameter, or a whole
+/// family), an element (`p[2]`, `th[3]'`), or an element repeated over loops
+/// (`p[i] for i in 1..6`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitUnknown {
+    /// The unknown as written: a `Name`, `Index` or `Deriv` expression.
+    pub expr: Expr,
+    /// The trailing `for` loops (may be empty).
+    pub loops: Vec<IndexRange>,
+}
+
+/// One `LHS = RHS` of `init solve`, repeated over its trailing loops if it has any.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitEquation {
+    /// Left-hand side.
+    pub lhs: Expr,
+    /// Right-hand side.
+    pub rhs: Expr,
+    /// The trailing `for` loops (may be empty).
+    pub loops: Vec<IndexRange>,
+    /// The whole equation, loops included.
+    pub span: Span,
+}
+
+/// `init steady ...` or `init solve ... : ...`: initial values found by Newton's method
+/// before the run starts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitStmt {
+    /// Which form.
+    pub mode: InitMode,
+    /// Where `steady` or `solve` is written.
+    pub mode_span: Span,
+    /// The unknowns, in order.
+    pub unknowns: Vec<InitUnknown>,
+    /// The equations (empty for `init steady`).
+    pub equations: Vec<InitEquation>,
+}
+
 /// The shape of a statement.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StmtKind {
@@ -406,6 +454,10 @@ pub enum StmtKind {
     OutputFor(OutputLoop),
     /// `state p1 = 1200 : p1' = EXPR, ...`: first-order states with their derivatives.
     State(Vec<StateItem>),
+    /// `when CONDITION: stop "message"` or `when CONDITION: set x' = -e*x'`: an event.
+    When(crate::event::When),
+    /// `init steady x, p1` or `init solve a : EQ = EQ`: initial values solved for.
+    Init(InitStmt),
 }
 
 /// A statement with its spans.

@@ -19,6 +19,7 @@
 
 mod ast;
 mod diagnostic;
+mod event;
 mod lexer;
 mod parser;
 mod print;
@@ -26,10 +27,12 @@ mod render;
 mod span;
 
 pub use ast::{
-    BinOp, CoordItem, EnergyKind, Expr, ExprKind, FamilyHead, Ident, IndexRange, Module,
-    OutputItem, OutputLoop, ParamItem, Setting, StateItem, Stmt, StmtKind, UnaryOp,
+    BinOp, CoordItem, EnergyKind, Expr, ExprKind, FamilyHead, Ident, IndexRange, InitEquation,
+    InitMode, InitStmt, InitUnknown, Module, OutputItem, OutputLoop, ParamItem, Setting, StateItem,
+    Stmt, StmtKind, UnaryOp,
 };
 pub use diagnostic::{suggest, Diagnostic, Label, Severity};
+pub use event::{Assignment, EventAction, Message, MessagePart, NumberFormat, When};
 pub use render::render;
 pub use span::{line_col, Span};
 

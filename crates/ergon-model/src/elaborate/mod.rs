@@ -3,8 +3,10 @@
 //! matrices are expanded here to scalars (`families`, `builtins`, [`crate::value`]).
 
 mod builtins;
+mod events;
 mod families;
 mod indexing;
+mod init;
 mod loops;
 mod ranges;
 mod states;
@@ -333,6 +335,8 @@ impl Elaborator<'_> {
         let mut sim = SimSpec::default();
         let mut sim_span: Option<Span> = None;
         let mut output_stmts = Vec::new();
+        let mut init_stmts = Vec::new();
+        let mut events = Vec::new();
         for stmt in &module.stmts {
             match &stmt.kind {
                 StmtKind::Energy { kind, value } => {
@@ -455,6 +459,8 @@ impl Elaborator<'_> {
                 StmtKind::Output(items) => output_stmts.push(OutputStmt::Items(items)),
                 StmtKind::OutputFor(item) => output_stmts.push(OutputStmt::Loop(item)),
                 StmtKind::State(items) => self.state_rates(items),
+                StmtKind::Init(init) => init_stmts.push((init, stmt.span)),
+                StmtKind::When(w) => self.when_stmt(w, stmt.span, &mut events),
                 _ => {}
             }
         }
@@ -497,6 +503,7 @@ impl Elaborator<'_> {
                 OutputStmt::Loop(item) => self.output_loop(item, &mut outputs),
             }
         }
+        let inits = self.inits(&init_stmts);
         if outputs.is_empty() {
             for c in &self.coords {
                 outputs.push(Output {
@@ -525,7 +532,10 @@ impl Elaborator<'_> {
             .iter()
             .any(|d| d.severity == ergon_syntax::Severity::Error)
         {
-            self.warn_unused_params(&forces, &outputs);
+            let mut init_roots: Vec<ExprId> =
+                inits.iter().flat_map(|i| i.residuals.clone()).collect();
+            init_roots.extend(events.iter().flat_map(crate::event::Event::roots));
+            self.warn_unused_params(&forces, &outputs, &init_roots);
         }
         let families = self.model_families();
         let structural = self.structural_list();
@@ -551,6 +561,8 @@ impl Elaborator<'_> {
             families,
             structural,
             symbolic_inputs: self.opts.symbolic_inputs,
+            inits,
+            events,
         })
     }
 
@@ -745,7 +757,13 @@ impl Elaborator<'_> {
         }
     }
 
-    fn warn_unused_params(&mut self, forces: &[Option<(ExprId, Span)>], outputs: &[Output]) {
+    /// `init_roots`: the residuals of the `init` statements, which use parameters too.
+    fn warn_unused_params(
+        &mut self,
+        forces: &[Option<(ExprId, Span)>],
+        outputs: &[Output],
+        init_roots: &[ExprId],
+    ) {
         let mut roots: Vec<ExprId> = Vec::new();
         let e = &self.energies;
         roots.extend(
@@ -755,6 +773,7 @@ impl Elaborator<'_> {
         );
         roots.extend(forces.iter().flatten().map(|(e, _)| *e));
         roots.extend(outputs.iter().map(|o| o.expr));
+        roots.extend_from_slice(init_roots);
         roots.extend(self.params.iter().map(|p| p.value));
         roots.extend(
             self.coords

@@ -5,9 +5,11 @@
 //! line costs one diagnostic and the rest of the file is still checked.
 
 mod expr;
+mod init;
 mod stmt;
 #[cfg(test)]
 mod tests;
+mod when;
 
 use crate::ast::{Expr, Module};
 use crate::diagnostic::{Diagnostic, Severity};
@@ -23,10 +25,10 @@ pub(crate) type PResult<T> = Result<T, Fail>;
 /// More errors than this are noise (typically a binary or wrong file).
 const MAX_ERRORS: usize = 50;
 
-const STMT_KEYWORDS: [&str; 8] = [
-    "title", "param", "coord", "let", "sim", "output", "input", "state",
+const STMT_KEYWORDS: [&str; 10] = [
+    "title", "param", "coord", "let", "sim", "output", "input", "state", "init", "when",
 ];
-const RESERVED: [&str; 3] = ["when", "init", "sweep"];
+const RESERVED: [&str; 1] = ["sweep"];
 /// `for` and `in` write loops: `sum(x[i] for i in 1..n)`, `F(x[i]) = ... for i in 1..n`.
 const EXPR_KEYWORDS: [&str; 8] = ["if", "then", "else", "and", "or", "not", "for", "in"];
 

@@ -56,6 +56,8 @@ impl Parser<'_> {
                 "let" => (self.let_stmt()?, head),
                 "input" => (self.input_stmt()?, head),
                 "state" => (self.keyword_items(Self::state_item)?, head),
+                "init" => (self.init_stmt()?, head),
+                "when" => (self.when_stmt()?, head),
                 "F" if self.peek_kind() == Tok::LParen => self.force()?,
                 _ if RESERVED.contains(&word) => return self.reserved(word),
                 _ => match EnergyKind::from_letter(word) {
@@ -270,7 +272,7 @@ impl Parser<'_> {
     }
 
     /// `=` after the left-hand side written as `lhs`.
-    fn assign(&mut self, lhs: Span) -> PResult<()> {
+    pub(super) fn assign(&mut self, lhs: Span) -> PResult<()> {
         self.assign_or(lhs, None)
     }
 

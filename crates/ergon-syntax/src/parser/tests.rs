@@ -370,7 +370,7 @@ fn recovery_reports_each_bad_line_once() {
 #[test]
 fn reserved_and_unknown_statements() {
     let (_, diags) = parse("when x > 1: stop\nsweep k = 1, 2\nx + 1\n");
-    assert_eq!(diags[0].message, "`when` statements are not supported yet");
+    assert_eq!(diags[0].message, "expected a quoted message after `stop`");
     assert_eq!(diags[1].message, "`sweep` statements are not supported yet");
     assert_eq!(diags[2].message, "unknown statement");
     assert_eq!(diags.len(), 3);

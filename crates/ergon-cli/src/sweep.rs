@@ -1,0 +1,360 @@
+//! `ergon sweep`: run a model once per combination of swept values, in parallel, with a
+//! progress bar; write each case's CSV, `summary.csv` and, when asked, the frequency
+//! response and its Bode plot.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use clap::Args;
+use ergon_engine::{Backend, Compiled};
+use ergon_output::Table;
+use ergon_sweep::{
+    CaseReport, Omega, ParamSpec, ResponsePlan, ResponseRequest, Status, SweepError, SweepSpec,
+};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::input::{self, Input};
+use crate::run::{run_options, to_table};
+use crate::{report_error, Exit, SolverArgs};
+
+/// Flags of `ergon sweep`.
+#[derive(Args)]
+pub struct SweepArgs {
+    /// The model file (.erg) or 1973 card deck (.deck).
+    model: PathBuf,
+    /// A swept parameter or initial value: NAME=v1,v2,..., NAME=start:stop:count (evenly
+    /// spaced) or NAME=start:stop:count:log. Several --param flags give every combination,
+    /// the first varying slowest.
+    #[arg(long = "param", value_name = "NAME=VALUES", required = true)]
+    param: Vec<String>,
+    /// Directory for the files (created if needed); default: MODEL_sweep.
+    #[arg(short = 'o', long = "output", value_name = "DIR")]
+    output: Option<PathBuf>,
+    /// Fit the frequency response of this output (or expression in the model's names).
+    #[arg(long, value_name = "OUTPUT", requires = "input")]
+    response: Option<String>,
+    /// The sinusoidal input the response is measured against: an output or an expression
+    /// (for example `F0*sin(w*t)`).
+    #[arg(long, value_name = "INPUT_EXPR_OR_OUTPUT", requires = "response")]
+    input: Option<String>,
+    /// The parameter that holds each case's ω, in rad/s.
+    #[arg(long, value_name = "PARAM", conflicts_with = "omega_hz")]
+    omega: Option<String>,
+    /// The parameter that holds each case's frequency, in Hz.
+    #[arg(long = "omega-hz", value_name = "PARAM")]
+    omega_hz: Option<String>,
+    /// Whole periods at the end of each run to fit (1: the last full period).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    periods: u32,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// Worker threads (default: one per core).
+    #[arg(short = 'j', long = "jobs", value_name = "N")]
+    jobs: Option<usize>,
+    /// Evaluate with the tape interpreter instead of native code.
+    #[arg(long, hide = true)]
+    interpret: bool,
+}
+
+fn sweep_error(e: &SweepError) -> Exit {
+    report_error(&e.to_string());
+    Exit(1)
+}
+
+/// The response request of the flags, if any (`--response` needs an ω source).
+fn request(args: &SweepArgs) -> Result<Option<ResponseRequest>, Exit> {
+    let omega = match (&args.omega, &args.omega_hz) {
+        (Some(w), _) => Some(Omega::RadPerSec(w.clone())),
+        (None, Some(f)) => Some(Omega::Hertz(f.clone())),
+        (None, None) => None,
+    };
+    match (&args.response, &args.input, omega) {
+        (Some(y), Some(u), Some(omega)) => Ok(Some(ResponseRequest {
+            response: y.clone(),
+            input: u.clone(),
+            omega,
+            periods: args.periods as usize,
+        })),
+        (Some(_), _, None) => {
+            report_error("--response needs --omega PARAM (rad/s) or --omega-hz PARAM (Hz): the parameter that holds each case's frequency");
+            Err(Exit(1))
+        }
+        (None, _, Some(_)) => {
+            report_error("--omega and --omega-hz are used with --response OUTPUT --input INPUT");
+            Err(Exit(1))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// The table of a case for its CSV, with the header of `ergon run -o` even when no row was
+/// computed.
+fn case_table(report: &CaseReport, title: &str, input: &Input, header: &[String]) -> Table {
+    match &report.run {
+        Some(run) => to_table(run, title, input),
+        None => Table::new(title, header.iter().cloned()),
+    }
+}
+
+fn header(input: &Input, compiled: &Compiled, plan: Option<&ResponsePlan>) -> Vec<String> {
+    match &input.deck {
+        Some(deck) => deck.print_list.iter().map(|p| p.name.clone()).collect(),
+        None => std::iter::once("t".to_string())
+            .chain(header_outputs(compiled, plan))
+            .collect(),
+    }
+}
+
+fn describe(report: &CaseReport) -> String {
+    let values = report
+        .case
+        .values
+        .iter()
+        .map(|(n, v)| format!("{n}={v}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    format!("case {} ({values})", report.case.number)
+}
+
+fn progress(total: usize) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::hidden());
+    }
+    let bar = ProgressBar::new(total as u64);
+    let style = ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} cases ({eta} left) {msg}",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
+}
+
+/// A line on stderr that does not tear the progress bar.
+fn say(bar: &ProgressBar, line: &str) {
+    if bar.is_hidden() {
+        eprintln!("{line}");
+    } else {
+        bar.println(line);
+    }
+}
+
+pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
+    let base = run_options(&args.solver)?;
+    let specs = args
+        .param
+        .iter()
+        .map(|p| ParamSpec::parse(p))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| sweep_error(&e))?;
+    let cases = ergon_sweep::cases(&specs).map_err(|e| sweep_error(&e))?;
+    let request = request(args)?;
+    if let Some(Omega::RadPerSec(w) | Omega::Hertz(w)) = request.as_ref().map(|r| &r.omega) {
+        if !specs.iter().any(|s| &s.name == w) {
+            eprintln!("note: `{w}` is not swept: every case has the same frequency");
+        }
+    }
+    let (input, loaded) = input::load(&args.model, &base.overrides)?;
+    let mut model = loaded.model;
+    let plan = match &request {
+        Some(r) => match ergon_sweep::plan_response(&mut model, r) {
+            Ok(p) => Some(p),
+            Err(SweepError::BadSignal {
+                flag,
+                text,
+                diagnostics,
+            }) => {
+                report_error(&format!(
+                    "--{flag} `{text}` is neither an output nor a valid expression of the model"
+                ));
+                let color = std::io::stderr().is_terminal();
+                eprint!(
+                    "{}",
+                    ergon_syntax::render(&diagnostics, &text, &format!("--{flag}"), color)
+                );
+                return Err(Exit(1));
+            }
+            Err(e) => return Err(sweep_error(&e)),
+        },
+        None => None,
+    };
+    let backend = if args.interpret {
+        Backend::Interpreter
+    } else {
+        Backend::Jit
+    };
+    let compiled = ergon_engine::compile(model, backend).map_err(|e| input.engine_error(&e))?;
+    // Settings shared by every case (a method name, a tolerance) are checked once.
+    compiled
+        .prepare(&base)
+        .map_err(|e| input.engine_error(&e))?;
+    ergon_sweep::check_names(&compiled, &cases, &base).map_err(|e| sweep_error(&e))?;
+    let dir = match &args.output {
+        Some(d) => d.clone(),
+        None => PathBuf::from(format!(
+            "{}_sweep",
+            args.model
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "ergon".into())
+        )),
+    };
+    ergon_sweep::create_dir(&dir).map_err(|e| sweep_error(&e))?;
+
+    let title = input.title(&compiled);
+    let header = header(&input, &compiled, plan.as_ref());
+    let total = cases.len();
+    let bar = progress(total);
+    let write_errors = Mutex::new(Vec::<String>::new());
+    let notices = Mutex::new(None::<Vec<String>>);
+    let started = Instant::now();
+    let spec = SweepSpec {
+        compiled: &compiled,
+        cases: &cases,
+        base: &base,
+        response: plan.as_ref(),
+        threads: args.jobs.unwrap_or(0),
+        keep_runs: false,
+    };
+    let reports = ergon_sweep::run_sweep(&spec, |report| {
+        if let Some(run) = &report.run {
+            let mut n = notices.lock().unwrap_or_else(|p| p.into_inner());
+            n.get_or_insert_with(|| run.notices.clone());
+        }
+        let path = dir.join(ergon_sweep::case_file_name(report.case.number, total));
+        let table = case_table(report, &title, &input, &header);
+        let incomplete = (report.status == Status::Failed).then_some(report.message.as_str());
+        if let Err(e) = ergon_sweep::write_case_csv(&path, &table, incomplete) {
+            write_errors
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .push(format!("cannot write `{}`: {e}", path.display()));
+        }
+        match report.status {
+            Status::Ok if report.message.is_empty() => {}
+            Status::Ok => say(
+                &bar,
+                &format!("warning: {}: {}", describe(report), report.message),
+            ),
+            Status::Failed | Status::Stopped => say(
+                &bar,
+                &format!(
+                    "{}: {}: {}",
+                    describe(report),
+                    report.status.as_str(),
+                    report.message
+                ),
+            ),
+        }
+        bar.inc(1);
+    })
+    .map_err(|e| sweep_error(&e))?;
+    bar.finish_and_clear();
+    let elapsed = started.elapsed();
+    for n in notices.into_inner().unwrap_or_default().unwrap_or_default() {
+        eprintln!("note: {n}");
+    }
+
+    let mut code = 0;
+    let mut file_error = |e: String| {
+        report_error(&e);
+        code = 1;
+    };
+    for e in write_errors.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        file_error(e);
+    }
+    let swept: Vec<String> = specs.iter().map(|s| s.name.clone()).collect();
+    let outputs: Vec<String> = header_outputs(&compiled, plan.as_ref());
+    if let Err(e) = ergon_sweep::write_summary(&dir.join("summary.csv"), &swept, &outputs, &reports)
+    {
+        file_error(e.to_string());
+    }
+    if let Some(request) = &request {
+        write_response(&dir, &title, request, &reports, &mut file_error);
+    }
+
+    let count = |s: Status| reports.iter().filter(|r| r.status == s).count();
+    let bad: Vec<String> = reports
+        .iter()
+        .filter(|r| r.status != Status::Ok)
+        .map(|r| r.case.number.to_string())
+        .collect();
+    let mut line = format!(
+        "{total} case{} in {:.2} s: {} ok, {} failed",
+        if total == 1 { "" } else { "s" },
+        elapsed.as_secs_f64(),
+        count(Status::Ok),
+        count(Status::Failed)
+    );
+    if count(Status::Stopped) > 0 {
+        line.push_str(&format!(", {} stopped", count(Status::Stopped)));
+    }
+    if !bad.is_empty() {
+        line.push_str(&format!(" (case {})", bad.join(", ")));
+    }
+    line.push_str(&format!("; files in `{}`", dir.display()));
+    eprintln!("{line}");
+    if !bad.is_empty() {
+        return Err(Exit(2));
+    }
+    if code != 0 {
+        return Err(Exit(code));
+    }
+    Ok(())
+}
+
+/// The user's outputs (not the columns added for the fit).
+fn header_outputs(compiled: &Compiled, plan: Option<&ResponsePlan>) -> Vec<String> {
+    let visible = plan.map_or(compiled.model.outputs.len(), |p| p.visible_columns - 1);
+    compiled.model.outputs[..visible]
+        .iter()
+        .map(|o| o.name.clone())
+        .collect()
+}
+
+fn write_response(
+    dir: &Path,
+    title: &str,
+    request: &ResponseRequest,
+    reports: &[CaseReport],
+    file_error: &mut impl FnMut(String),
+) {
+    let omega_name = match &request.omega {
+        Omega::RadPerSec(n) | Omega::Hertz(n) => n.as_str(),
+    };
+    match ergon_sweep::write_frequency_response(&dir.join("frequency_response.csv"), reports) {
+        Ok(0) => eprintln!("warning: no case has a frequency response; the Bode plot is not drawn"),
+        Ok(_) => {
+            let fig = format!("{title}: {} / {}", request.response, request.input);
+            if let Err(e) = ergon_sweep::plot_bode(&dir.join("bode.png"), &fig, omega_name, reports)
+            {
+                file_error(format!("cannot draw the Bode plot: {e}"));
+            }
+        }
+        Err(e) => file_error(e.to_string()),
+    }
+    let fitted: Vec<_> = reports
+        .iter()
+        .filter_map(|r| match &r.response {
+            Some(Ok(p)) => Some((r.case.number, p)),
+            _ => None,
+        })
+        .collect();
+    if fitted.is_empty() {
+        return;
+    }
+    println!(
+        "{:>6} {:>14} {:>14} {:>16} {:>10}",
+        "case", "omega_rad_s", "freq_hz", "amplitude_ratio", "phase_deg"
+    );
+    for (n, p) in fitted {
+        println!(
+            "{n:>6} {:>14.6e} {:>14.6e} {:>16.6e} {:>10.3}",
+            p.omega,
+            p.freq_hz(),
+            p.amplitude_ratio,
+            p.phase_deg
+        );
+    }
+}

@@ -1,0 +1,221 @@
+//! Events (`when CONDITION: stop "..."`, `when CONDITION: set x' = ...`) at run time.
+//!
+//! All conditions, switching quantities, reset values and message values are one compiled
+//! program of `[t, q, q', s, params]`. Each event is a guard for the solver, like a frozen
+//! discontinuity: its mode is whether the condition holds, and its guard is the switching
+//! quantity signed so that it is `>= 0` while the mode holds. The solver locates the crossing;
+//! [`EventPart::fire`] then acts on the events whose condition went from false to true.
+
+use std::sync::Arc;
+
+use ergon_model::{render_message, EventAction, MessagePiece, Model};
+use ergon_sym::ExprId;
+use ergon_tape::{Evaluate, Interpreter, JitFunction, Program};
+
+use crate::lower::{lower, UnboundSymbol};
+use crate::pipeline::Backend;
+
+/// What an event does, in terms of the program's outputs.
+#[derive(Clone, Debug)]
+enum Action {
+    /// The message's pieces; its values are outputs `first..first + count`.
+    Stop {
+        pieces: Vec<MessagePiece>,
+        first: usize,
+    },
+    /// `(state index, output index)` of each reset.
+    Set(Vec<(usize, usize)>),
+}
+
+/// The compiled events of a model, shared by every system made from it.
+pub(crate) struct EventCode {
+    program: Program,
+    jit: Option<JitFunction>,
+    actions: Vec<Action>,
+    /// The conditions as the user reads them.
+    pub what: Vec<String>,
+    /// Inputs: `1 + 2n + ns` state slots, then the parameters.
+    param_base: usize,
+}
+
+impl EventCode {
+    /// Compiles the events of `model` (after its inputs were substituted); `None` when it
+    /// has none.
+    pub fn compile(model: &Model, backend: Backend) -> Result<Option<Self>, String> {
+        if model.events.is_empty() {
+            return Ok(None);
+        }
+        let n = model.coords.len();
+        let ne = model.events.len();
+        let mut roots: Vec<ExprId> = model.events.iter().map(|e| e.condition).collect();
+        roots.extend(model.events.iter().map(|e| e.guard));
+        let mut actions = Vec::with_capacity(ne);
+        for e in &model.events {
+            match &e.action {
+                EventAction::Stop(pieces) => {
+                    let first = roots.len();
+                    roots.extend(pieces.iter().filter_map(|p| match p {
+                        MessagePiece::Value(v, _) => Some(*v),
+                        MessagePiece::Text(_) => None,
+                    }));
+                    actions.push(Action::Stop {
+                        pieces: pieces.clone(),
+                        first,
+                    });
+                }
+                EventAction::Set(resets) => {
+                    let mut pairs = Vec::with_capacity(resets.len());
+                    for r in resets {
+                        pairs.push((r.target.index(n), roots.len()));
+                        roots.push(r.value);
+                    }
+                    actions.push(Action::Set(pairs));
+                }
+            }
+        }
+        let mut inputs = vec![model.time];
+        inputs.extend(model.coords.iter().map(|c| c.q));
+        inputs.extend(model.coords.iter().map(|c| c.qd));
+        inputs.extend(model.states.iter().map(|s| s.symbol));
+        let param_base = inputs.len();
+        inputs.extend(model.params.iter().map(|p| p.symbol));
+        // Evaluated only at located points, never inside a step: nothing is frozen.
+        let lowered = lower(&model.pool, &roots, &inputs, &[], false)
+            .map_err(|e: UnboundSymbol| e.to_string())?;
+        let jit = match backend {
+            Backend::Jit => {
+                Some(JitFunction::compile(&lowered.program).map_err(|e| e.to_string())?)
+            }
+            Backend::Interpreter => None,
+        };
+        Ok(Some(EventCode {
+            program: lowered.program,
+            jit,
+            actions,
+            what: model.events.iter().map(|e| e.what.clone()).collect(),
+            param_base,
+        }))
+    }
+
+    /// Number of events.
+    pub fn len(&self) -> usize {
+        self.actions.len()
+    }
+}
+
+/// The events of one system: evaluation buffers, modes and the stop, if one happened.
+pub(crate) struct EventPart {
+    code: Arc<EventCode>,
+    eval: Box<dyn Evaluate>,
+    inputs: Vec<f64>,
+    outputs: Vec<f64>,
+    /// Whether each condition held at the last event check.
+    holds: Vec<bool>,
+    initialized: bool,
+    /// The time and message of the stop that ended the run.
+    pub stopped: Option<(f64, String)>,
+}
+
+impl EventPart {
+    /// Buffers for `code` with the given parameter values.
+    pub fn new(code: Arc<EventCode>, params: &[f64]) -> Self {
+        let eval: Box<dyn Evaluate> = match &code.jit {
+            Some(j) => Box::new(j.clone()),
+            None => Box::new(Interpreter::new(&code.program).expect("a lowered program is valid")),
+        };
+        let mut inputs = vec![0.0; code.param_base + params.len()];
+        inputs[code.param_base..].copy_from_slice(params);
+        EventPart {
+            outputs: vec![0.0; code.program.outputs.len()],
+            holds: vec![false; code.len()],
+            initialized: false,
+            stopped: None,
+            eval,
+            inputs,
+            code,
+        }
+    }
+
+    /// Number of guards (one per event).
+    pub fn len(&self) -> usize {
+        self.holds.len()
+    }
+
+    /// The condition of event `k`, for messages.
+    pub fn what(&self, k: usize) -> &str {
+        &self.code.what[k]
+    }
+
+    fn eval(&mut self, t: f64, y: &[f64]) {
+        self.inputs[0] = t;
+        self.inputs[1..1 + y.len()].copy_from_slice(y);
+        self.eval.eval(&self.inputs, &mut self.outputs);
+    }
+
+    /// Guard values into `g`: the switching quantity, signed so that it is `>= 0` while
+    /// each condition keeps the truth value it had at the last check.
+    pub fn guards(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
+        self.eval(t, y);
+        let ne = self.len();
+        for ((g, &q), &holds) in g.iter_mut().zip(&self.outputs[ne..2 * ne]).zip(&self.holds) {
+            *g = if holds { q } else { -q };
+        }
+    }
+
+    /// The truth values at the initial point, the first time the modes are derived.
+    pub fn initialize(&mut self, t: f64, y: &[f64]) {
+        if self.initialized {
+            return;
+        }
+        self.initialized = true;
+        self.rearm(t, y);
+    }
+
+    /// Takes the current truth values of the conditions as the modes, without acting.
+    fn rearm(&mut self, t: f64, y: &[f64]) {
+        self.eval(t, y);
+        for k in 0..self.len() {
+            self.holds[k] = self.outputs[k] != 0.0;
+        }
+    }
+
+    /// Acts on the events whose condition became true at `(t, y)` (every condition that
+    /// holds, with `initial`: the start counts as an edge). A stop ends the check and returns
+    /// true; resets are computed from the values before any of them is applied, and
+    /// written into `y`.
+    pub fn fire(&mut self, t: f64, y: &mut [f64], initial: bool) -> bool {
+        self.initialized = true;
+        self.eval(t, y);
+        let mut sets: Vec<(usize, f64)> = Vec::new();
+        for k in 0..self.len() {
+            let now = self.outputs[k] != 0.0;
+            let rose = now && (initial || !self.holds[k]);
+            self.holds[k] = now;
+            if !rose {
+                continue;
+            }
+            match &self.code.actions[k] {
+                Action::Stop { pieces, first } => {
+                    let count = pieces
+                        .iter()
+                        .filter(|p| matches!(p, MessagePiece::Value(..)))
+                        .count();
+                    let message = render_message(pieces, &self.outputs[*first..first + count]);
+                    self.stopped = Some((t, message));
+                    return true;
+                }
+                Action::Set(pairs) => {
+                    sets.extend(pairs.iter().map(|&(i, o)| (i, self.outputs[o])));
+                }
+            }
+        }
+        if !sets.is_empty() {
+            for (i, v) in sets {
+                y[i] = v;
+            }
+            // A reset may change a condition; that is not an edge.
+            self.rearm(t, y);
+        }
+        false
+    }
+}

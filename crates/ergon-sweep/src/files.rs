@@ -1,0 +1,236 @@
+//! The files of a sweep: one CSV per case, `summary.csv`, `frequency_response.csv` and the
+//! Bode plot. Each is written to a temporary file beside its target and renamed into place,
+//! so a file with the final name is complete.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use ergon_output::{Panel, PlotOptions, Table};
+
+use crate::{CaseReport, SweepError};
+
+/// The header of `frequency_response.csv`, exactly.
+pub const FREQUENCY_RESPONSE_COLUMNS: [&str; 5] = [
+    "case",
+    "omega_rad_s",
+    "freq_hz",
+    "amplitude_ratio",
+    "phase_deg",
+];
+
+/// `case_001.csv`: the case number with at least three digits, more when the sweep has more
+/// than 999 cases, so that the names sort in case order.
+pub fn case_file_name(number: usize, total: usize) -> String {
+    let width = total.to_string().len().max(3);
+    format!("case_{number:0width$}.csv")
+}
+
+/// Create `dir` (and its parents) if needed.
+pub fn create_dir(dir: &Path) -> Result<(), SweepError> {
+    std::fs::create_dir_all(dir).map_err(|source| SweepError::Dir {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
+/// A case's time history, with the header of `ergon run -o`; a case that failed keeps its
+/// rows and ends with the line `# incomplete: <reason>`.
+pub fn write_case_csv(
+    path: &Path,
+    table: &Table,
+    incomplete: Option<&str>,
+) -> Result<(), SweepError> {
+    let mut sink = ergon_output::CsvSink::create(path, &table.columns)?;
+    for r in &table.rows {
+        sink.push(r)?;
+    }
+    match incomplete {
+        Some(reason) => sink.finish_incomplete(reason)?,
+        None => sink.finish()?,
+    }
+    Ok(())
+}
+
+/// Numbers as `CsvSink` writes them (shortest round trip), so every file of a sweep reads
+/// back to the same bits.
+fn num(x: f64) -> String {
+    format!("{x:?}")
+}
+
+fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError> {
+    let io = |source: std::io::Error| {
+        SweepError::Output(ergon_output::OutputError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out.csv".into());
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let temp: PathBuf = dir.join(format!(".{name}.{}.part", std::process::id()));
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in records {
+        w.write_record(r)
+            .map_err(|e| SweepError::Output(ergon_output::OutputError::Csv(e)))?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| io(std::io::Error::other(e.to_string())))?;
+    let mut file = std::fs::File::create(&temp).map_err(io)?;
+    file.write_all(&bytes).map_err(io)?;
+    file.sync_all().map_err(io)?;
+    drop(file);
+    std::fs::rename(&temp, path).map_err(io)
+}
+
+/// `summary.csv`: one row per case with `case`, the swept values (one column per swept
+/// name), `status` (ok, failed, stopped), `message`, `wall_s`, `steps`, `rhs_evals`, `t_end`
+/// (the time of the last computed row) and the value of each output at that row.
+pub fn write_summary(
+    path: &Path,
+    swept: &[String],
+    outputs: &[String],
+    reports: &[CaseReport],
+) -> Result<(), SweepError> {
+    let mut header: Vec<String> = vec!["case".into()];
+    header.extend(swept.iter().cloned());
+    header.extend(["status", "message", "wall_s", "steps", "rhs_evals", "t_end"].map(String::from));
+    header.extend(outputs.iter().cloned());
+    let mut records = vec![header];
+    for r in reports {
+        let mut row = vec![r.case.number.to_string()];
+        row.extend(
+            swept
+                .iter()
+                .map(|n| r.case.value(n).map(num).unwrap_or_default()),
+        );
+        row.push(r.status.as_str().into());
+        row.push(r.message.replace(['\r', '\n'], " "));
+        row.push(num(r.wall.as_secs_f64()));
+        row.push(r.stats.steps.to_string());
+        row.push(r.stats.rhs_evals.to_string());
+        row.push(if r.t_end.is_nan() {
+            String::new()
+        } else {
+            num(r.t_end)
+        });
+        row.extend(
+            (0..outputs.len()).map(|i| r.final_outputs.get(i).map(|&v| num(v)).unwrap_or_default()),
+        );
+        records.push(row);
+    }
+    write_records(path, &records)
+}
+
+/// `frequency_response.csv` with the columns [`FREQUENCY_RESPONSE_COLUMNS`]: one row per
+/// case that has a fitted point, in case order (cases that failed, stopped or could not be
+/// fitted are left out; `summary.csv` says why). Returns the number of rows.
+pub fn write_frequency_response(path: &Path, reports: &[CaseReport]) -> Result<usize, SweepError> {
+    let mut records = vec![FREQUENCY_RESPONSE_COLUMNS.map(String::from).to_vec()];
+    for r in reports {
+        if let Some(Ok(p)) = &r.response {
+            records.push(vec![
+                r.case.number.to_string(),
+                num(p.omega),
+                num(p.freq_hz()),
+                num(p.amplitude_ratio),
+                num(p.phase_deg),
+            ]);
+        }
+    }
+    write_records(path, &records)?;
+    Ok(records.len() - 1)
+}
+
+/// The Bode plot (PNG or SVG by extension): magnitude in dB over phase in degrees against
+/// frequency in Hz on a log axis. When more names than ω are swept, each combination of the
+/// other values is its own curve, labelled with them. Returns `false` (and writes nothing)
+/// when no case has a fitted point.
+pub fn plot_bode(
+    path: &Path,
+    title: &str,
+    omega_name: &str,
+    reports: &[CaseReport],
+) -> Result<bool, SweepError> {
+    let points: Vec<(String, f64, f64, f64)> = reports
+        .iter()
+        .filter_map(|r| match &r.response {
+            Some(Ok(p)) => {
+                let label = r
+                    .case
+                    .values
+                    .iter()
+                    .filter(|(n, _)| n != omega_name)
+                    .map(|(n, v)| format!("{n}={v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                Some((label, p.freq_hz(), p.magnitude_db(), p.phase_deg))
+            }
+            _ => None,
+        })
+        .collect();
+    if points.is_empty() {
+        return Ok(false);
+    }
+    let mut groups: Vec<String> = Vec::new();
+    for (g, ..) in &points {
+        if !groups.contains(g) {
+            groups.push(g.clone());
+        }
+    }
+    let mut freqs: Vec<f64> = points.iter().map(|p| p.1).collect();
+    freqs.sort_by(f64::total_cmp);
+    freqs.dedup();
+    let single = groups.len() == 1;
+    let name = |g: &str, what: &str| {
+        if single {
+            what.to_string()
+        } else {
+            g.to_string()
+        }
+    };
+    let mut columns = vec!["frequency (Hz)".to_string()];
+    columns.extend(groups.iter().map(|g| name(g, "magnitude")));
+    columns.extend(groups.iter().map(|g| name(g, "phase")));
+    let mut table = Table::new(title, columns);
+    let ng = groups.len();
+    for &f in &freqs {
+        let mut row = vec![f64::NAN; 1 + 2 * ng];
+        row[0] = f;
+        for (g, pf, db, ph) in &points {
+            if *pf == f {
+                let k = groups.iter().position(|x| x == g).unwrap_or(0);
+                row[1 + k] = *db;
+                row[1 + ng + k] = *ph;
+            }
+        }
+        table.push(&row);
+    }
+    let panels = [
+        Panel {
+            columns: (1..=ng).collect(),
+            y_label: "magnitude (dB)".into(),
+            log_y: false,
+        },
+        Panel {
+            columns: (1 + ng..=2 * ng).collect(),
+            y_label: "phase (deg)".into(),
+            log_y: false,
+        },
+    ];
+    let opts = PlotOptions {
+        title: title.to_string(),
+        x_label: "frequency (Hz)".into(),
+        log_x: true,
+        width: 800,
+        height: 700,
+        ..PlotOptions::default()
+    };
+    ergon_output::plot_panels(path, &table, &panels, &opts)?;
+    Ok(true)
+}
