@@ -5,7 +5,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use common::{ergon, scratch, stderr, stdout};
+use common::{ergon, run_to_csv, scratch, stderr, stdout};
 
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>, Vec<String>) {
     let text = std::fs::read_to_string(path).unwrap();
@@ -46,13 +46,7 @@ fn every_subcommand_has_help() {
 fn run_writes_a_complete_csv_with_the_output_names_as_header() {
     let dir = scratch("csv");
     let csv = dir.join("sample2.csv");
-    let o = ergon(&[
-        "run",
-        "models/thesis/sample2.erg",
-        "-q",
-        "-o",
-        csv.to_str().unwrap(),
-    ]);
+    let o = run_to_csv("models/thesis/sample2.erg", &csv, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).is_empty(), "-q prints no table");
     let (header, rows, comments) = read_csv(&csv);
@@ -83,17 +77,11 @@ fn set_overrides_initial_values_and_parameters() {
     let dir = scratch("set");
     let csv = dir.join("rest.csv");
     // Hanging straight down at rest, the pendulum stays there.
-    let o = ergon(&[
-        "run",
+    let o = run_to_csv(
         "models/thesis/sample2.erg",
-        "-q",
-        "--set",
-        "q1=0",
-        "--set",
-        "q1'=0",
-        "-o",
-        csv.to_str().unwrap(),
-    ]);
+        &csv,
+        &["--set", "q1=0", "--set", "q1'=0"],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let (_, rows, _) = read_csv(&csv);
     assert!(rows.iter().all(|r| r[1] == 0.0 && r[2] == 0.0));
@@ -141,13 +129,7 @@ fn a_failed_run_exits_2_and_keeps_the_rows_marked_incomplete() {
     )
     .unwrap();
     let csv = dir.join("partial.csv");
-    let o = ergon(&[
-        "run",
-        model.to_str().unwrap(),
-        "-q",
-        "-o",
-        csv.to_str().unwrap(),
-    ]);
+    let o = run_to_csv(model.to_str().unwrap(), &csv, &[]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(err.contains("the simulation failed"), "{err}");
@@ -267,21 +249,9 @@ fn convert_writes_a_model_that_runs_to_the_same_table() {
     assert!(o.status.success(), "{}", stderr(&o));
     let a = dir.join("deck.csv");
     let b = dir.join("model.csv");
-    let o = ergon(&[
-        "run",
-        "tests/decks/thesis1.deck",
-        "-q",
-        "-o",
-        a.to_str().unwrap(),
-    ]);
+    let o = run_to_csv("tests/decks/thesis1.deck", &a, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = ergon(&[
-        "run",
-        model.to_str().unwrap(),
-        "-q",
-        "-o",
-        b.to_str().unwrap(),
-    ]);
+    let o = run_to_csv(model.to_str().unwrap(), &b, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let (ha, ra, _) = read_csv(&a);
     let (hb, rb, _) = read_csv(&b);

@@ -9,7 +9,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{ergon, root, scratch, stderr, stdout};
+use common::{decks_in, ergon, root, run_to_csv, scratch, stderr, stdout};
 
 /// Tight tolerances of the acceptance: `--rtol 1e-10 --atol 1e-12` must agree to this.
 const TIGHT: f64 = 1e-7;
@@ -61,16 +61,7 @@ fn max_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> (f64, usize, usize) {
 
 /// Every good deck (tests/decks/*.deck), by name, sorted.
 fn good_decks() -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(root().join("tests/decks"))
-        .unwrap()
-        .filter_map(|e| {
-            let p = e.unwrap().path();
-            (p.extension()? == "deck").then(|| p.file_stem()?.to_str().map(str::to_string))?
-        })
-        .collect();
-    names.sort();
-    assert!(names.len() >= 9, "tests/decks holds {names:?}");
-    names
+    decks_in("tests/decks", 9)
 }
 
 fn reference(name: &str) -> PathBuf {
@@ -84,13 +75,16 @@ fn run_deck(
     out: &Path,
 ) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
     let deck = format!("tests/decks/{name}.deck");
-    let mut args = vec!["run", &deck, "-q", "-o", out.to_str().unwrap()];
-    args.extend_from_slice(extra);
-    let o = ergon(&args);
+    let o = run_to_csv(&deck, out, extra);
     if !o.status.success() {
         return Err(format!(
             "ergon {} exited {:?}:\n{}",
-            args.join(" "),
+            [
+                &["run", &deck, "-q", "-o", &out.display().to_string()][..],
+                extra
+            ]
+            .concat()
+            .join(" "),
             o.status,
             stderr(&o)
         ));
@@ -180,13 +174,7 @@ fn converted_decks_run_like_the_decks() {
         }
         let direct = run_deck(&name, &[], &dir.join("A.csv"));
         let b = dir.join("B.csv");
-        let o = ergon(&[
-            "run",
-            model.to_str().unwrap(),
-            "-q",
-            "-o",
-            b.to_str().unwrap(),
-        ]);
+        let o = run_to_csv(model.to_str().unwrap(), &b, &[]);
         if !o.status.success() {
             failures.push(format!(
                 "{name}: run of the model exited {:?}: {}",
@@ -248,17 +236,9 @@ fn thesis2_listing_has_the_title_the_print_list_and_e10_2_numbers() {
     assert_eq!(half, ["0.50E+00", "-0.12E+01", "-0.47E+01"]);
 }
 
+/// Every bad deck (tests/decks/bad/*.deck), by name, sorted.
 fn bad_decks() -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(root().join("tests/decks/bad"))
-        .unwrap()
-        .filter_map(|e| {
-            let p = e.unwrap().path();
-            (p.extension()? == "deck").then(|| p.file_stem()?.to_str().map(str::to_string))?
-        })
-        .collect();
-    names.sort();
-    assert!(names.len() >= 40, "tests/decks/bad holds {names:?}");
-    names
+    decks_in("tests/decks/bad", 40)
 }
 
 /// The one "bad" deck whose only problem is a warning: the cards after EMAX are ignored.
@@ -270,13 +250,7 @@ fn bad_decks_exit_1_and_write_no_csv() {
     let mut failures = Vec::new();
     for name in bad_decks().into_iter().filter(|n| n != WARNING_ONLY) {
         let out = dir.join(format!("{name}.csv"));
-        let o = ergon(&[
-            "run",
-            &format!("tests/decks/bad/{name}.deck"),
-            "-q",
-            "-o",
-            out.to_str().unwrap(),
-        ]);
+        let o = run_to_csv(&format!("tests/decks/bad/{name}.deck"), &out, &[]);
         if o.status.code() != Some(1) {
             failures.push(format!(
                 "{name}: exit {:?}, stderr:\n{}",
@@ -336,13 +310,7 @@ fn bad_deck_messages_are_the_expected_files() {
 fn warning_only_deck_runs_like_thesis1() {
     let dir = scratch("warning");
     let out = dir.join("extra.csv");
-    let o = ergon(&[
-        "run",
-        &format!("tests/decks/bad/{WARNING_ONLY}.deck"),
-        "-q",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = run_to_csv(&format!("tests/decks/bad/{WARNING_ONLY}.deck"), &out, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let expected =
         std::fs::read_to_string(root().join(format!("tests/decks/bad/{WARNING_ONLY}.stderr")))

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{run, ExpSin, Oscillator, Rows};
+use common::{run, ExpSin, Oscillator, Rows, SignModed, SignSwitched};
 use ergon_solve::{IntegrationError, Method, OdeSystem, Settings, Stats, SystemError};
 
 /// y' = y·cos t with its exact Jacobian and ∂f/∂t: y = exp(sin t).
@@ -243,51 +243,37 @@ fn exact_and_difference_jacobians_give_the_same_solution() {
 }
 
 /// Van der Pol's oscillator y1'' = μ(1 − y1²)·y1' − y1 with μ = 1000, whose zero crossings
-/// of y1 are recorded through a guard that switches nothing.
-struct VanDerPol {
-    mode: f64,
-    crossings: Vec<f64>,
-}
+/// of y1 are recorded through a guard that switches nothing (the mode is unused).
+struct VanDerPol;
 
 const MU: f64 = 1000.0;
 
-impl OdeSystem for VanDerPol {
+impl SignModed for VanDerPol {
     fn dim(&self) -> usize {
         2
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SystemError> {
+    fn rhs(&self, _mode: f64, y: &[f64], dy: &mut [f64]) {
         dy[0] = y[1];
         dy[1] = MU * (1.0 - y[0] * y[0]) * y[1] - y[0];
-        Ok(())
     }
-    fn jacobian(&mut self, _t: f64, y: &[f64], j: &mut [f64]) -> Result<bool, SystemError> {
+    fn jacobian(&self, _mode: f64, y: &[f64], j: &mut [f64]) -> bool {
         j.copy_from_slice(&[
             0.0,
             1.0,
             -2.0 * MU * y[0] * y[1] - 1.0,
             MU * (1.0 - y[0] * y[0]),
         ]);
-        Ok(true)
+        true
     }
-    fn time_derivative(&mut self, _t: f64, _y: &[f64], d: &mut [f64]) -> Result<bool, SystemError> {
+    fn time_derivative(&self, d: &mut [f64]) -> bool {
         d.fill(0.0);
-        Ok(true)
+        true
     }
-    fn n_guards(&self) -> usize {
-        1
-    }
-    fn guards(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SystemError> {
-        g[0] = self.mode * y[0];
-        Ok(())
-    }
-    fn update_modes(&mut self, t: f64, y: &[f64]) -> Result<(), SystemError> {
-        let m = if y[0] >= 0.0 { 1.0 } else { -1.0 };
-        if m != self.mode {
-            self.crossings.push(t);
-        }
-        self.mode = m;
-        Ok(())
-    }
+}
+
+/// Van der Pol with its zero crossings of y1 recorded.
+fn van_der_pol() -> SignSwitched<VanDerPol> {
+    SignSwitched::new(VanDerPol, 0)
 }
 
 /// The period of the μ = 1000 limit cycle to O(μ^{-1} ln μ): μ(3 − 2 ln 2) + 3·2.338·μ^{-1/3}.
@@ -306,23 +292,20 @@ fn van_der_pol_mu_1000_over_one_period_in_few_steps() {
         atol: 1e-6,
         ..Settings::default()
     };
-    let mut sys = VanDerPol {
-        mode: 1.0,
-        crossings: Vec::new(),
-    };
+    let mut sys = van_der_pol();
     let (rows, stats) = run(&mut sys, &[2.0, 0.0], &s).unwrap();
-    assert_eq!(sys.crossings.len(), 2, "{:?}", sys.crossings);
+    assert_eq!(sys.switches.len(), 2, "{:?}", sys.switches);
     let half = period / 2.0;
     // From (2, 0), just off the limit cycle, y1 jumps through 0 near each half period.
     assert!(
-        (sys.crossings[0] - half).abs() < 0.005 * half,
+        (sys.switches[0] - half).abs() < 0.005 * half,
         "{:?}",
-        sys.crossings
+        sys.switches
     );
     assert!(
-        (sys.crossings[1] - sys.crossings[0] - half).abs() < 0.005 * half,
+        (sys.switches[1] - sys.switches[0] - half).abs() < 0.005 * half,
         "{:?}",
-        sys.crossings
+        sys.switches
     );
     // After one period y1 is back near its maximum 2.
     let y = &rows.last().unwrap().1;
@@ -333,47 +316,33 @@ fn van_der_pol_mu_1000_over_one_period_in_few_steps() {
 /// A Coulomb oscillator whose friction force z follows sign(v) through a stiff first-order
 /// lag: x' = v, v' = −x − z, z' = −L·(z − μ·sign(v)). The friction never sticks over the run
 /// (the amplitude stays above μ), so each zero of v is one located switch.
-struct LaggedFriction {
-    mode: f64,
-    switches: Vec<f64>,
-}
+struct LaggedFriction;
 
 const LAG: f64 = 1e5;
 const FRICTION: f64 = 0.05;
 
-impl OdeSystem for LaggedFriction {
+impl SignModed for LaggedFriction {
     fn dim(&self) -> usize {
         3
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SystemError> {
+    fn rhs(&self, mode: f64, y: &[f64], dy: &mut [f64]) {
         dy[0] = y[1];
         dy[1] = -y[0] - y[2];
-        dy[2] = -LAG * (y[2] - FRICTION * self.mode);
-        Ok(())
+        dy[2] = -LAG * (y[2] - FRICTION * mode);
     }
-    fn jacobian(&mut self, _t: f64, _y: &[f64], j: &mut [f64]) -> Result<bool, SystemError> {
+    fn jacobian(&self, _mode: f64, _y: &[f64], j: &mut [f64]) -> bool {
         j.copy_from_slice(&[0.0, 1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 0.0, -LAG]);
-        Ok(true)
+        true
     }
-    fn time_derivative(&mut self, _t: f64, _y: &[f64], d: &mut [f64]) -> Result<bool, SystemError> {
+    fn time_derivative(&self, d: &mut [f64]) -> bool {
         d.fill(0.0);
-        Ok(true)
+        true
     }
-    fn n_guards(&self) -> usize {
-        1
-    }
-    fn guards(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SystemError> {
-        g[0] = self.mode * y[1];
-        Ok(())
-    }
-    fn update_modes(&mut self, t: f64, y: &[f64]) -> Result<(), SystemError> {
-        let m = if y[1] >= 0.0 { 1.0 } else { -1.0 };
-        if m != self.mode {
-            self.switches.push(t);
-        }
-        self.mode = m;
-        Ok(())
-    }
+}
+
+/// The friction model, its mode the sign of v.
+fn lagged_friction() -> SignSwitched<LaggedFriction> {
+    SignSwitched::new(LaggedFriction, 1)
 }
 
 fn friction_run(method: Method) -> (Vec<f64>, Rows, Stats) {
@@ -385,10 +354,7 @@ fn friction_run(method: Method) -> (Vec<f64>, Rows, Stats) {
         atol: 1e-12,
         ..Settings::default()
     };
-    let mut sys = LaggedFriction {
-        mode: 1.0,
-        switches: Vec::new(),
-    };
+    let mut sys = lagged_friction();
     let (rows, stats) = run(&mut sys, &[0.0, 1.0, FRICTION], &s).unwrap();
     (sys.switches, rows, stats)
 }
@@ -571,12 +537,7 @@ fn report_evaluation_counts() {
     let period = vdp_period();
     pair(
         "van der pol mu=1000, 1 period",
-        &mut || {
-            Box::new(VanDerPol {
-                mode: 1.0,
-                crossings: Vec::new(),
-            })
-        },
+        &mut || Box::new(van_der_pol()),
         &[2.0, 0.0],
         &Settings {
             t1: period,
@@ -588,12 +549,7 @@ fn report_evaluation_counts() {
     );
     pair(
         "lagged friction, t=12",
-        &mut || {
-            Box::new(LaggedFriction {
-                mode: 1.0,
-                switches: Vec::new(),
-            })
-        },
+        &mut || Box::new(lagged_friction()),
         &[0.0, 1.0, FRICTION],
         &Settings {
             t1: 12.0,

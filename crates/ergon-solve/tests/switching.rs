@@ -3,48 +3,20 @@
 
 mod common;
 
-use common::run;
+use common::{run, SignModed, SignSwitched};
 use ergon_solve::{IntegrationError, Method, OdeSystem, Settings, SystemError};
 
 /// x'' = -sign(1, x): a bang-bang oscillator. From x = 1, v = 0 the quarter period is √2,
 /// so x crosses zero at (2k - 1)·√2.
-struct BangBang {
-    mode: f64,
-    switches: Vec<f64>,
-}
+struct BangBang;
 
-impl BangBang {
-    fn new() -> Self {
-        Self {
-            mode: 1.0,
-            switches: Vec::new(),
-        }
-    }
-}
-
-impl OdeSystem for BangBang {
+impl SignModed for BangBang {
     fn dim(&self) -> usize {
         2
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SystemError> {
+    fn rhs(&self, mode: f64, y: &[f64], dy: &mut [f64]) {
         dy[0] = y[1];
-        dy[1] = -self.mode;
-        Ok(())
-    }
-    fn n_guards(&self) -> usize {
-        1
-    }
-    fn guards(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SystemError> {
-        g[0] = self.mode * y[0];
-        Ok(())
-    }
-    fn update_modes(&mut self, t: f64, y: &[f64]) -> Result<(), SystemError> {
-        let m = if y[0] >= 0.0 { 1.0 } else { -1.0 };
-        if m != self.mode {
-            self.switches.push(t);
-        }
-        self.mode = m;
-        Ok(())
+        dy[1] = -mode;
     }
 }
 
@@ -70,7 +42,7 @@ fn bang_bang_crossings_are_located_to_1e10() {
         (Method::Dop853, None),
         (Method::Leans(7), None),
     ] {
-        let mut sys = BangBang::new();
+        let mut sys = SignSwitched::new(BangBang, 0);
         let s = Settings {
             t1: 12.0,
             print_interval: 0.25,

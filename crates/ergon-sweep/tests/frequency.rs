@@ -1,9 +1,12 @@
 //! The frequency response of a driven mass-spring-damper against the analytic one:
 //! `X/F = 1/√((k − mω²)² + (cω)²)`, phase `−atan2(cω, k − mω²)`.
 
-use ergon_engine::{Backend, RunOptions};
+mod common;
+
+use common::{spec_for, sweep_of};
+use ergon_engine::{Backend, Compiled, RunOptions};
 use ergon_sweep::{
-    cases, plan_response, plot_bode, run_sweep, write_frequency_response, Omega, ParamSpec,
+    plan_response, plot_bode, run_sweep, write_frequency_response, Omega, ResponsePlan,
     ResponseRequest, Status, SweepSpec,
 };
 
@@ -33,6 +36,23 @@ sim stop = 60, print = 0.01, rtol = 1e-10, atol = 1e-12
 output x, u
 "#;
 
+/// The response of `x` to `DRIVEN`'s force over one period, ω given by the parameter `omega`.
+fn driven_request(omega: &str) -> ResponseRequest {
+    ResponseRequest {
+        response: "x".into(),
+        input: "F0*sin(w*t)".into(),
+        omega: Omega::RadPerSec(omega.into()),
+        periods: 1,
+    }
+}
+
+/// Plan the response on the loaded model (it may add a hidden output), then compile it.
+fn planned(src: &str, request: &ResponseRequest) -> (ResponsePlan, Compiled) {
+    let mut model = ergon_engine::load(src).unwrap().model;
+    let plan = plan_response(&mut model, request).unwrap();
+    (plan, ergon_engine::compile(model, Backend::Jit).unwrap())
+}
+
 fn analytic(w: f64) -> (f64, f64) {
     let (m, k, c) = (1.0, 4.0, 0.8);
     let re = k - m * w * w;
@@ -42,32 +62,21 @@ fn analytic(w: f64) -> (f64, f64) {
 
 #[test]
 fn driven_oscillator_matches_the_analytic_response() {
-    let mut model = ergon_engine::load(DRIVEN).unwrap().model;
-    let request = ResponseRequest {
-        response: "x".into(),
-        input: "F0*sin(w*t)".into(),
-        omega: Omega::RadPerSec("w".into()),
-        periods: 1,
-    };
-    let plan = plan_response(&mut model, &request).unwrap();
+    let (plan, compiled) = planned(DRIVEN, &driven_request("w"));
     assert_eq!(plan.response_column, 1);
     assert_eq!(
         plan.input_column, 3,
         "the input expression is a hidden third output"
     );
     assert_eq!(plan.visible_columns, 3);
-    let compiled = ergon_engine::compile(model, Backend::Jit).unwrap();
     // From below the resonance (ωn = 2) to well above it.
-    let specs = [ParamSpec::parse("w=0.5:8:7:log").unwrap()];
-    let cs = cases(&specs).unwrap();
+    let cs = sweep_of(&["w=0.5:8:7:log"]);
     let base = RunOptions::default();
     let spec = SweepSpec {
-        compiled: &compiled,
-        cases: &cs,
-        base: &base,
         response: Some(&plan),
         threads: 2,
         keep_runs: true,
+        ..spec_for(&compiled, &cs, &base)
     };
     let reports = run_sweep(&spec, |_| {}).unwrap();
     for r in &reports {
@@ -123,25 +132,19 @@ fn driven_oscillator_matches_the_analytic_response() {
 
 #[test]
 fn omega_in_hertz_and_an_input_that_is_an_output() {
-    let mut model = ergon_engine::load(DRIVEN_HZ).unwrap().model;
     let request = ResponseRequest {
         response: "x".into(),
         input: "u".into(),
         omega: Omega::Hertz("f".into()),
         periods: 2,
     };
-    let plan = plan_response(&mut model, &request).unwrap();
+    let (plan, compiled) = planned(DRIVEN_HZ, &request);
     assert_eq!((plan.input_column, plan.visible_columns), (2, 3));
-    let compiled = ergon_engine::compile(model, Backend::Jit).unwrap();
-    let cs = cases(&[ParamSpec::parse("f=0.2,0.5").unwrap()]).unwrap();
+    let cs = sweep_of(&["f=0.2,0.5"]);
     let base = RunOptions::default();
     let spec = SweepSpec {
-        compiled: &compiled,
-        cases: &cs,
-        base: &base,
         response: Some(&plan),
-        threads: 1,
-        keep_runs: false,
+        ..spec_for(&compiled, &cs, &base)
     };
     for r in run_sweep(&spec, |_| {}).unwrap() {
         let f = r.case.value("f").unwrap();
@@ -155,25 +158,14 @@ fn omega_in_hertz_and_an_input_that_is_an_output() {
 
 #[test]
 fn a_run_shorter_than_a_period_has_no_fit_and_says_so() {
-    let mut model = ergon_engine::load(DRIVEN).unwrap().model;
-    let request = ResponseRequest {
-        response: "x".into(),
-        input: "F0*sin(w*t)".into(),
-        omega: Omega::RadPerSec("w".into()),
-        periods: 1,
-    };
-    let plan = plan_response(&mut model, &request).unwrap();
-    let compiled = ergon_engine::compile(model, Backend::Jit).unwrap();
+    let (plan, compiled) = planned(DRIVEN, &driven_request("w"));
     // ω = 0.05: one period is 125.7 s, the run 60 s.
-    let cs = cases(&[ParamSpec::parse("w=0.05,1").unwrap()]).unwrap();
+    let cs = sweep_of(&["w=0.05,1"]);
     let base = RunOptions::default();
     let spec = SweepSpec {
-        compiled: &compiled,
-        cases: &cs,
-        base: &base,
         response: Some(&plan),
         threads: 2,
-        keep_runs: false,
+        ..spec_for(&compiled, &cs, &base)
     };
     let reports = run_sweep(&spec, |_| {}).unwrap();
     assert_eq!(reports[0].status, Status::Ok, "the run itself is fine");
@@ -192,12 +184,7 @@ fn a_run_shorter_than_a_period_has_no_fit_and_says_so() {
 #[test]
 fn bad_signals_and_omega_are_refused() {
     let mut model = ergon_engine::load(DRIVEN).unwrap().model;
-    let mut request = ResponseRequest {
-        response: "x".into(),
-        input: "F0*sin(w*t)".into(),
-        omega: Omega::RadPerSec("omega".into()),
-        periods: 1,
-    };
+    let mut request = driven_request("omega");
     let e = plan_response(&mut model, &request).unwrap_err();
     assert_eq!(
         e.to_string(),

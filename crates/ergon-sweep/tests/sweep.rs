@@ -1,10 +1,12 @@
 //! Running sweeps: parallel runs equal serial runs, failures are recorded and the others go
 //! on, bad names are refused before anything runs, and the files say what happened.
 
-use ergon_engine::{Backend, Compiled, RunOptions};
+mod common;
+
+use common::{compile, spec_for, sweep_of};
+use ergon_engine::{Backend, RunOptions};
 use ergon_sweep::{
-    cases, run_sweep, write_frequency_response, write_summary, Case, ParamSpec, Status, SweepError,
-    SweepSpec,
+    run_sweep, write_frequency_response, write_summary, Status, SweepError, SweepSpec,
 };
 
 const OSCILLATOR: &str = r#"
@@ -29,16 +31,6 @@ sim stop = 10, print = 0.1
 output x
 "#;
 
-fn compile(src: &str) -> Compiled {
-    let loaded = ergon_engine::load(src).unwrap_or_else(|d| panic!("{d:?}"));
-    ergon_engine::compile(loaded.model, Backend::Jit).unwrap()
-}
-
-fn sweep_of(specs: &[&str]) -> Vec<Case> {
-    let specs: Vec<ParamSpec> = specs.iter().map(|s| ParamSpec::parse(s).unwrap()).collect();
-    cases(&specs).unwrap()
-}
-
 #[test]
 fn parallel_runs_equal_serial_runs_and_single_runs() {
     let compiled = compile(OSCILLATOR);
@@ -47,12 +39,9 @@ fn parallel_runs_equal_serial_runs_and_single_runs() {
     let base = RunOptions::default();
     let run = |threads| {
         let spec = SweepSpec {
-            compiled: &compiled,
-            cases: &cs,
-            base: &base,
-            response: None,
             threads,
             keep_runs: true,
+            ..spec_for(&compiled, &cs, &base)
         };
         let seen = std::sync::Mutex::new(Vec::new());
         let reports = run_sweep(&spec, |r| seen.lock().unwrap().push(r.case.number)).unwrap();
@@ -89,12 +78,8 @@ fn parallel_runs_equal_serial_runs_and_single_runs() {
     );
     // The runs are dropped after the callback unless kept.
     let spec = SweepSpec {
-        compiled: &compiled,
-        cases: &cs,
-        base: &base,
-        response: None,
         threads: 2,
-        keep_runs: false,
+        ..spec_for(&compiled, &cs, &base)
     };
     let rows_seen = std::sync::atomic::AtomicUsize::new(0);
     let reports = run_sweep(&spec, |r| {
@@ -114,12 +99,9 @@ fn failed_cases_are_recorded_and_the_others_go_on() {
     let cs = sweep_of(&["a=-1,1,-2", "s=1,-1"]);
     let base = RunOptions::default();
     let spec = SweepSpec {
-        compiled: &compiled,
-        cases: &cs,
-        base: &base,
-        response: None,
         threads: 2,
         keep_runs: true,
+        ..spec_for(&compiled, &cs, &base)
     };
     let reports = run_sweep(&spec, |_| {}).unwrap();
     let status: Vec<Status> = reports.iter().map(|r| r.status).collect();
@@ -196,15 +178,10 @@ fn bad_names_are_refused_before_any_case_runs() {
     let base = RunOptions::default();
     let check = |specs: &[&str], base: &RunOptions| {
         let cs = sweep_of(specs);
-        let spec = SweepSpec {
-            compiled: &compiled,
-            cases: &cs,
-            base,
-            response: None,
-            threads: 1,
-            keep_runs: false,
-        };
-        run_sweep(&spec, |_| panic!("no case may run")).unwrap_err()
+        run_sweep(&spec_for(&compiled, &cs, base), |_| {
+            panic!("no case may run")
+        })
+        .unwrap_err()
     };
     let e = check(&["K=1,2"], &base);
     assert!(matches!(e, SweepError::BadName { .. }), "{e:?}");
@@ -229,12 +206,9 @@ fn bad_names_are_refused_before_any_case_runs() {
     // Initial values may be swept like parameters.
     let cs = sweep_of(&["x=0.5,1", "x'=0,1"]);
     let spec = SweepSpec {
-        compiled: &compiled,
-        cases: &cs,
-        base: &base,
-        response: None,
         threads: 2,
         keep_runs: true,
+        ..spec_for(&compiled, &cs, &base)
     };
     let reports = run_sweep(&spec, |_| {}).unwrap();
     assert_eq!(
@@ -263,15 +237,7 @@ V = 1/2*k*sum(x[i]^2 for i in 1..n)
     let compiled = ergon_engine::compile(loaded.model, Backend::Jit).unwrap();
     let cs = sweep_of(&["n=2,3"]);
     let base = RunOptions::default();
-    let spec = SweepSpec {
-        compiled: &compiled,
-        cases: &cs,
-        base: &base,
-        response: None,
-        threads: 1,
-        keep_runs: false,
-    };
-    let e = run_sweep(&spec, |_| {}).unwrap_err();
+    let e = run_sweep(&spec_for(&compiled, &cs, &base), |_| {}).unwrap_err();
     assert!(
         e.to_string()
             .starts_with("--param n: `n` sets the size of the model (it is 2)"),

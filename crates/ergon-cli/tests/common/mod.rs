@@ -20,6 +20,28 @@ pub fn ergon(args: &[&str]) -> Output {
         .expect("the ergon binary runs")
 }
 
+/// Runs `ergon run INPUT -q -o OUT EXTRA...`: a run that writes its CSV and prints no table.
+pub fn run_to_csv(input: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run", input, "-q", "-o", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    ergon(&args)
+}
+
+/// The stems of the `*.deck` files in `dir` (relative to the workspace root), sorted; at
+/// least `at_least` of them, so a moved folder fails loudly instead of testing nothing.
+pub fn decks_in(dir: &str, at_least: usize) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(root().join(dir))
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.unwrap().path();
+            (p.extension()? == "deck").then(|| p.file_stem()?.to_str().map(str::to_string))?
+        })
+        .collect();
+    names.sort();
+    assert!(names.len() >= at_least, "{dir} holds {names:?}");
+    names
+}
+
 /// A fresh, empty scratch directory unique to this test process and `name`.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("ergon-cli-{}-{name}", std::process::id()));

@@ -726,17 +726,7 @@ impl Elaborator<'_> {
             }
             // Evaluate later (with the parameter values of the run), but type-check now.
             let span = s.value.span;
-            let value = self.expr(&s.value, Ctx::Constant);
-            let slot = match key {
-                "start" => &mut sim.start,
-                "stop" => &mut sim.stop,
-                "print" => &mut sim.print,
-                "rtol" => &mut sim.rtol,
-                "atol" => &mut sim.atol,
-                "step" => &mut sim.step,
-                _ => &mut sim.nmax,
-            };
-            if let Some(v) = value {
+            if let Some(v) = self.expr(&s.value, Ctx::Constant) {
                 *slot = Some(Setting { value: v, span });
             }
         }
