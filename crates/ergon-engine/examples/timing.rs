@@ -23,7 +23,7 @@ use std::time::Instant;
 use ergon_engine::lower::lower;
 use ergon_engine::problems::nlink_pendulum;
 use ergon_engine::{Backend, Compiled, RunOptions};
-use ergon_mech::{Coordinate, LagrangianSystem};
+use ergon_mech::LagrangianSystem;
 use ergon_model::Model;
 use ergon_solve::{integrate, Flow, Method};
 use ergon_sym::ExprId;
@@ -128,24 +128,8 @@ fn dynamics_roots(model: &Model, eq: &ergon_mech::Equations) -> (Vec<ExprId>, Ve
 }
 
 fn lagrangian_system(model: &mut Model) -> LagrangianSystem {
-    let lagrangian = model.lagrangian();
-    LagrangianSystem {
-        time: model.time,
-        coords: model
-            .coords
-            .iter()
-            .map(|c| Coordinate {
-                name: c.name.clone(),
-                q: c.q,
-                qd: c.qd,
-                qdd: c.qdd,
-            })
-            .collect(),
-        lagrangian,
-        dissipation: model.energies.dissipation,
-        power: model.energies.power,
-        forces: model.forces.clone(),
-    }
+    let (energies, forces) = (model.energies.clone(), model.forces.clone());
+    ergon_engine::lagrangian_system(model, &energies, &forces)
 }
 
 /// Median times of load, derive, codegen (lower + JIT) and the whole pipeline.

@@ -23,8 +23,8 @@ mod system;
 
 pub use linearize::{Linearization, Oscillation};
 pub use pipeline::{
-    compile, load, load_module, load_module_with, load_with, Backend, Compiled, EngineError,
-    Loaded, Run, RunFailure, RunOptions,
+    compile, lagrangian_system, load, load_module, load_module_with, load_with, Backend, Compiled,
+    EngineError, Loaded, Run, RunFailure, RunOptions,
 };
 pub use printing::{equations_latex, equations_text};
 pub use system::MechSystem;

@@ -3,7 +3,6 @@
 //! with the modes of the discontinuous terms set from the point), its eigenvalues, and the
 //! oscillatory modes; and the input matrix `B` of the declared inputs.
 
-use ergon_mech::{Coordinate, LagrangianSystem};
 use ergon_solve::{integrate, Flow, OdeSystem};
 use ergon_sym::ExprId;
 use ergon_tape::{Evaluate, Interpreter};
@@ -11,7 +10,7 @@ use nalgebra::DMatrix;
 
 use crate::jacobian::solve_columns;
 use crate::lower::lower;
-use crate::pipeline::{Compiled, EngineError, RunOptions};
+use crate::pipeline::{lagrangian_system, Compiled, EngineError, RunOptions};
 
 /// The state matrix at a point and what it says about small motions.
 #[derive(Clone, Debug)]
@@ -134,35 +133,8 @@ impl Compiled {
         };
         let m = self.model.inputs.len();
         let bad = |e: String| EngineError::Linearize(format!("the input matrix: {e}"));
+        let system = lagrangian_system(&mut self.model, &sym.energies, &sym.forces);
         let pool = &mut self.model.pool;
-        let lagrangian = match sym.energies.lagrangian {
-            Some(l) => l,
-            None => {
-                let t_ = sym.energies.kinetic.unwrap_or_else(|| pool.zero());
-                match sym.energies.potential {
-                    Some(v) => pool.sub(t_, v),
-                    None => t_,
-                }
-            }
-        };
-        let system = LagrangianSystem {
-            time: self.model.time,
-            coords: self
-                .model
-                .coords
-                .iter()
-                .map(|c| Coordinate {
-                    name: c.name.clone(),
-                    q: c.q,
-                    qd: c.qd,
-                    qdd: c.qdd,
-                })
-                .collect(),
-            lagrangian,
-            dissipation: sym.energies.dissipation,
-            power: sym.energies.power,
-            forces: sym.forces.clone(),
-        };
         let eq = ergon_mech::derive(pool, &system).map_err(|e| bad(e.to_string()))?;
         let us: Vec<ExprId> = self.model.inputs.iter().map(|u| u.symbol).collect();
         let mut roots = Vec::with_capacity((n + ns) * m + ns * n + m);

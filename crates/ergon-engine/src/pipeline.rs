@@ -192,6 +192,43 @@ pub(crate) struct SymbolicParts {
     pub rates: Vec<ExprId>,
 }
 
+/// The mechanics of `model` with the given energy statements and forces (the model's own,
+/// or the forms that keep the inputs as symbols): `L = T − V` unless `L` was given.
+pub fn lagrangian_system(
+    model: &mut Model,
+    energies: &ergon_model::Energies,
+    forces: &[Option<ExprId>],
+) -> LagrangianSystem {
+    let pool = &mut model.pool;
+    let lagrangian = match energies.lagrangian {
+        Some(l) => l,
+        None => {
+            let t = energies.kinetic.unwrap_or_else(|| pool.zero());
+            match energies.potential {
+                Some(v) => pool.sub(t, v),
+                None => t,
+            }
+        }
+    };
+    LagrangianSystem {
+        time: model.time,
+        coords: model
+            .coords
+            .iter()
+            .map(|c| Coordinate {
+                name: c.name.clone(),
+                q: c.q,
+                qd: c.qd,
+                qdd: c.qdd,
+            })
+            .collect(),
+        lagrangian,
+        dissipation: energies.dissipation,
+        power: energies.power,
+        forces: forces.to_vec(),
+    }
+}
+
 /// Replace the inputs' symbols by their definitions everywhere in `model` (a definition may
 /// use earlier inputs).
 fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
@@ -254,25 +291,8 @@ fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
 /// Derive and compile a model.
 pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineError> {
     let symbolic = substitute_inputs(&mut model);
-    let lagrangian = model.lagrangian();
-    let coords: Vec<Coordinate> = model
-        .coords
-        .iter()
-        .map(|c| Coordinate {
-            name: c.name.clone(),
-            q: c.q,
-            qd: c.qd,
-            qdd: c.qdd,
-        })
-        .collect();
-    let system = LagrangianSystem {
-        time: model.time,
-        coords,
-        lagrangian,
-        dissipation: model.energies.dissipation,
-        power: model.energies.power,
-        forces: model.forces.clone(),
-    };
+    let (energies, forces) = (model.energies.clone(), model.forces.clone());
+    let system = lagrangian_system(&mut model, &energies, &forces);
     let equations = ergon_mech::derive(&mut model.pool, &system).map_err(|error| {
         let span = match &error {
             MechError::NoInertia { coord } => model
