@@ -26,8 +26,9 @@ pub struct SweepArgs {
     model: PathBuf,
     /// A swept parameter or initial value: NAME=v1,v2,..., NAME=start:stop:count (evenly
     /// spaced) or NAME=start:stop:count:log. Several --param flags give every combination,
-    /// the first varying slowest.
-    #[arg(long = "param", value_name = "NAME=VALUES", required = true)]
+    /// the first varying slowest. Without --param, the model's `sweep` statements give the
+    /// cases; a --param replaces the model's sweep of the same name.
+    #[arg(long = "param", value_name = "NAME=VALUES")]
     param: Vec<String>,
     /// Directory for the files (created if needed); default: MODEL_sweep.
     #[arg(short = 'o', long = "output", value_name = "DIR")]
@@ -140,23 +141,68 @@ fn say(bar: &ProgressBar, line: &str) {
     }
 }
 
+/// The swept names of the model's `sweep` statements, each replaced by a `--param` of the same
+/// name; the other `--param` flags follow, in their order.
+fn merge_specs(model: &[ergon_model::SweepDecl], flags: Vec<ParamSpec>) -> Vec<ParamSpec> {
+    let mut flags: Vec<Option<ParamSpec>> = flags.into_iter().map(Some).collect();
+    let mut specs: Vec<ParamSpec> = model
+        .iter()
+        .map(|d| {
+            match flags
+                .iter_mut()
+                .find(|f| f.as_ref().is_some_and(|f| f.name == d.name))
+            {
+                Some(flag) => flag.take().expect("found above"),
+                None => ParamSpec {
+                    name: d.name.clone(),
+                    values: d.values.clone(),
+                },
+            }
+        })
+        .collect();
+    specs.extend(flags.into_iter().flatten());
+    specs
+}
+
+/// The model's `sweep response` statement as the request the flags would make.
+fn model_request(decl: &ergon_model::ResponseDecl) -> ResponseRequest {
+    ResponseRequest {
+        response: decl.response.clone(),
+        input: decl.input.clone(),
+        omega: match &decl.omega {
+            ergon_model::OmegaDecl::RadPerSec(w) => Omega::RadPerSec(w.clone()),
+            ergon_model::OmegaDecl::Hertz(f) => Omega::Hertz(f.clone()),
+        },
+        periods: decl.periods,
+    }
+}
+
 pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
     let base = run_options(&args.solver)?;
-    let specs = args
+    let flag_specs = args
         .param
         .iter()
         .map(|p| ParamSpec::parse(p))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| sweep_error(&e))?;
+    let flag_request = request(args)?;
+    let (input, loaded) = input::load(&args.model, &base.overrides)?;
+    let mut model = loaded.model;
+    let specs = merge_specs(&model.sweeps, flag_specs);
+    if specs.is_empty() {
+        report_error(&format!(
+            "`{}` declares no sweep: give --param NAME=VALUES or write `sweep NAME = v1, v2, ...` in the model",
+            args.model.display()
+        ));
+        return Err(Exit(1));
+    }
     let cases = ergon_sweep::cases(&specs).map_err(|e| sweep_error(&e))?;
-    let request = request(args)?;
+    let request = flag_request.or_else(|| model.response.as_ref().map(model_request));
     if let Some(Omega::RadPerSec(w) | Omega::Hertz(w)) = request.as_ref().map(|r| &r.omega) {
         if !specs.iter().any(|s| &s.name == w) {
             eprintln!("note: `{w}` is not swept: every case has the same frequency");
         }
     }
-    let (input, loaded) = input::load(&args.model, &base.overrides)?;
-    let mut model = loaded.model;
     let plan = match &request {
         Some(r) => match ergon_sweep::plan_response(&mut model, r) {
             Ok(p) => Some(p),

@@ -253,3 +253,83 @@ fn bad_requests_are_refused_with_exit_1() {
     assert!(err.contains("unknown integration method `rk5`"), "{err}");
     assert!(!out.exists(), "nothing is written for a refused sweep");
 }
+
+/// `sweep` statements in the model give the same cases and fit as the flags, and a flag
+/// replaces the model's sweep of its name.
+#[test]
+fn sweeps_declared_in_the_model_run_like_the_flags() {
+    let dir = scratch("declared");
+    let with_flags = dir.join("driven.erg");
+    std::fs::write(&with_flags, DRIVEN).unwrap();
+    let declared = dir.join("declared.erg");
+    let text = format!(
+        "{DRIVEN}sweep w = geomspace(0.5, 8, 5)\nsweep c = 0.4, 2*0.4\n\
+         sweep response = x, input = F0*sin(w*t), omega = w\n"
+    );
+    std::fs::write(&declared, text).unwrap();
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let o = ergon(&[
+        "sweep",
+        s(&with_flags),
+        "--param",
+        "w=0.5:8:5:log",
+        "--param",
+        "c=0.4,0.8",
+        "--response",
+        "x",
+        "--input",
+        "F0*sin(w*t)",
+        "--omega",
+        "w",
+        "-o",
+        s(&a),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = ergon(&["sweep", s(&declared), "-o", s(&b)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        lines(&a.join("frequency_response.csv")),
+        lines(&b.join("frequency_response.csv"))
+    );
+    let strip_wall = |p: &Path| -> Vec<String> {
+        lines(p)
+            .iter()
+            .map(|l| {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f.remove(5);
+                f.join(",")
+            })
+            .collect()
+    };
+    assert_eq!(
+        strip_wall(&a.join("summary.csv")),
+        strip_wall(&b.join("summary.csv"))
+    );
+    for n in 1..=10 {
+        let name = format!("case_{n:03}.csv");
+        assert_eq!(lines(&a.join(&name)), lines(&b.join(&name)), "{name}");
+    }
+    // `--param c=...` replaces the model's `sweep c`; `w` keeps the model's five values.
+    let c = dir.join("c");
+    let o = ergon(&["sweep", s(&declared), "--param", "c=1.5", "-o", s(&c)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary = lines(&c.join("summary.csv"));
+    assert_eq!(summary.len(), 6, "{summary:?}");
+    assert!(summary[1..]
+        .iter()
+        .all(|l| l.split(',').nth(2) == Some("1.5")));
+}
+
+#[test]
+fn a_model_without_sweeps_needs_param() {
+    let dir = scratch("nosweep");
+    let model = dir.join("driven.erg");
+    std::fs::write(&model, DRIVEN).unwrap();
+    let o = ergon(&["sweep", s(&model), "-o", s(&dir.join("out"))]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("declares no sweep: give --param NAME=VALUES or write `sweep NAME = v1, v2, ...` in the model"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -237,8 +237,8 @@ fn an_equation_without_a_real_root_is_reported_with_the_point_reached() {
 fn the_hydraulic_servo_starts_at_rest_and_holds_until_the_step() {
     // The model of the servo tests with INITIL's equilibrium (MODEL.md §8): every rate zero.
     let path = common::root().join("models/hydraulic_servo.erg");
-    let source =
-        std::fs::read_to_string(path).unwrap() + "init steady s, P1, P2, ep1, ep2, Q0, Q0d\n";
+    let source = std::fs::read_to_string(path).unwrap()
+        + "init steady s, P1, P2, PH1, PH2, ep1, ep2, Q0, Q0d\n";
     let c = compiled(&source);
     let (values, ..) = c.prepare(&RunOptions::default()).unwrap();
     let run = c.run(&RunOptions::default()).unwrap();
@@ -262,7 +262,7 @@ fn the_hydraulic_servo_starts_at_rest_and_holds_until_the_step() {
     // The null shift: the spool sits off centre (Q0 != 0) to make up the leakage, the piston
     // off the command by the error that holds it there (KG·e = Q0, e = KF·(lc − s)), and the
     // lag filter settled on the load pressure.
-    let q0 = values.s0[4];
+    let q0 = values.s0[6];
     assert!(q0.abs() > 0.1, "{q0}");
     let (kg, kf, kpf) = (p[name("KG")], p[name("KF")], p[name("KPF")]);
     let want = p[name("s0")] - q0 / (kg * kf);
@@ -271,6 +271,6 @@ fn the_hydraulic_servo_starts_at_rest_and_holds_until_the_step() {
         "{} vs {want}",
         values.x0[0]
     );
-    assert!((values.s0[2] - kpf * (q1 - q2)).abs() < 1e-10);
-    assert_eq!(values.s0[3], 0.0);
+    assert!((values.s0[4] - kpf * (q1 - q2)).abs() < 1e-10);
+    assert_eq!(values.s0[5], 0.0);
 }

@@ -1,5 +1,7 @@
 //! The single-axis electro-hydraulic servo of `models/hydraulic_servo.erg`: it follows its
-//! step command with the explicit default, and the stiff method agrees with it.
+//! step command with the explicit default, and the stiff method agrees with it at a fraction
+//! of the right-hand-side evaluations (the hose-chamber equalization at 1e6 1/s bounds the
+//! explicit step; RODAS4 steps over it).
 
 mod common;
 
@@ -17,9 +19,9 @@ fn opts(method: &str, tol: f64) -> RunOptions {
 #[test]
 fn servo_follows_the_step_with_dopri5_and_rodas_agrees() {
     let c = common::compile("hydraulic_servo.erg", Backend::Jit);
-    let explicit = c.run(&opts("dopri5", 1e-9)).unwrap();
+    let explicit = c.run(&opts("dopri5", 1e-10)).unwrap();
     assert!(explicit.failure.is_none(), "{:?}", explicit.failure);
-    let stiff = c.run(&opts("rodas", 1e-9)).unwrap();
+    let stiff = c.run(&opts("rodas", 1e-10)).unwrap();
     assert!(stiff.failure.is_none(), "{:?}", stiff.failure);
     // Printed with --nocapture: the figures of the acceptance item.
     eprintln!("dopri5 {:?}\nrodas {:?}", explicit.stats, stiff.stats);
@@ -50,4 +52,11 @@ fn servo_follows_the_step_with_dopri5_and_rodas_agrees() {
     }
     eprintln!("largest difference dopri5 - rodas: {worst:.2e}");
     assert!(worst < 1e-6, "{worst}");
+    // The floor: the stiff method needs at least 5x fewer right-hand sides.
+    let ratio = explicit.stats.rhs_evals as f64 / stiff.stats.rhs_evals as f64;
+    eprintln!(
+        "right-hand sides: dopri5 {}, rodas {} ({ratio:.1}x fewer)",
+        explicit.stats.rhs_evals, stiff.stats.rhs_evals
+    );
+    assert!(ratio >= 5.0, "{ratio}");
 }

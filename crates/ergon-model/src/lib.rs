@@ -14,11 +14,13 @@
 
 mod elaborate;
 mod event;
+mod sweep;
 mod value;
 mod values;
 
 pub use elaborate::{elaborate, elaborate_with, ElabOptions};
 pub use event::{render_message, Event, EventAction, MessagePiece, Reset, ResetTarget};
+pub use sweep::{OmegaDecl, ResponseDecl, SweepDecl};
 pub use values::{SimValues, Values, ValuesError};
 
 use ergon_sym::{ExprId, Pool};
@@ -260,6 +262,11 @@ pub struct Model {
     pub inits: Vec<Init>,
     /// The events (`when` statements, one per element of a looped one), in order.
     pub events: Vec<Event>,
+    /// The `sweep NAME = ...` statements, in order: the cases of `ergon sweep` without
+    /// `--param`.
+    pub sweeps: Vec<SweepDecl>,
+    /// The `sweep response = ...` request, if any.
+    pub response: Option<ResponseDecl>,
 }
 
 impl Model {

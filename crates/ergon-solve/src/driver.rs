@@ -16,6 +16,8 @@ use crate::system::{OdeSystem, SystemError};
 /// A step within this fraction of the remaining distance is stretched to land exactly,
 /// so rounding never leaves a sliver step before a print time.
 const LAND_SLACK: f64 = 1e-6;
+/// Shrink of a step whose stage evaluation failed (the controller's largest shrink).
+const RETRY_SHRINK: f64 = 0.2;
 
 /// Integrates `sys` from `y0` over `[s.t0, s.t1]`, calling `observer` at every print time
 /// t0 + k·print_interval <= t1 (and at t1 if it is not one) with the state there. The
@@ -292,7 +294,9 @@ impl Run<'_> {
         }
         let clipped = h < self.h_prop;
         self.ensure_k1()?;
-        self.stepper.step(self.sys, self.t, &self.y, h)?;
+        if let Err(e) = self.stepper.step(self.sys, self.t, &self.y, h) {
+            return self.retry_after_failed_stage(h, e);
+        }
         if !self.accept_or_reject(h, clipped)? {
             return Ok(());
         }
@@ -313,6 +317,32 @@ impl Run<'_> {
         if stiff {
             self.switch_to_stiff();
         }
+        Ok(())
+    }
+
+    /// A stage of an adaptive step failed (a NaN, a singular mass matrix) at a trial point
+    /// off the solution: an explicit step too long for a stiff mode overshoots far before
+    /// its error estimate could reject it. The step is rejected and retried shorter; only
+    /// when the step cannot shrink further is the model's own error reported, so a genuine
+    /// failure at the solution still names its equation.
+    fn retry_after_failed_stage(
+        &mut self,
+        h: f64,
+        e: IntegrationError,
+    ) -> Result<(), IntegrationError> {
+        if !matches!(self.control, Control::Modern | Control::Predictive) {
+            return Err(e);
+        }
+        let h_new = h * RETRY_SHRINK;
+        let at_floor = self.s.h_min.is_some_and(|h_min| h <= h_min * (1.0 + 1e-12));
+        if at_floor || self.too_small(h_new) {
+            return Err(e);
+        }
+        self.stats.rejected += 1;
+        self.rejected_last = true;
+        self.h_prop = self.s.h_min.map_or(h_new, |h_min| h_new.max(h_min));
+        // A stage may have overwritten the first stage's storage.
+        self.k1_valid = false;
         Ok(())
     }
 

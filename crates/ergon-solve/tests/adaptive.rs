@@ -373,3 +373,44 @@ fn method_names_round_trip_and_notices() {
     );
     assert!(Method::Dopri5.notice().is_none());
 }
+
+/// y' = -λ(y - 1) with λ = 1e5, whose right-hand side is NaN when |y| > 10 (as a model
+/// with a square root of a pressure is, far off its solution). An explicit step too long for
+/// λ overshoots into that region before its error estimate can reject it; the run must shrink
+/// the step and go on, not report the NaN of a trial point.
+struct StiffWithDomain;
+
+impl OdeSystem for StiffWithDomain {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SystemError> {
+        dy[0] = if y[0].abs() > 10.0 {
+            f64::NAN
+        } else {
+            -1e5 * (y[0] - 1.0)
+        };
+        Ok(())
+    }
+}
+
+#[test]
+fn a_failed_trial_stage_shrinks_the_step_instead_of_ending_the_run() {
+    for method in [Method::Dopri5, Method::Dop853] {
+        let s = Settings {
+            t1: 0.01,
+            print_interval: 0.005,
+            method,
+            rtol: 1e-6,
+            atol: 1e-6,
+            ..Settings::default()
+        };
+        let (rows, stats) = run(&mut StiffWithDomain, &[0.0], &s).unwrap();
+        let (t, y) = rows.last().unwrap();
+        assert!(
+            (t - 0.01).abs() < 1e-15 && (y[0] - 1.0).abs() < 1e-6,
+            "{method:?}: {y:?}"
+        );
+        assert!(stats.rejected > 0, "{method:?}: {stats:?}");
+    }
+}

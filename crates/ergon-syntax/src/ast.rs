@@ -458,6 +458,27 @@ pub enum StmtKind {
     When(crate::event::When),
     /// `init steady x, p1` or `init solve a : EQ = EQ`: initial values solved for.
     Init(InitStmt),
+    /// `sweep k = 1, 2, 4` or `sweep response = x, input = u, omega = w`: the cases and the
+    /// frequency-response request of `ergon sweep`.
+    Sweep(SweepStmt),
+}
+
+/// The two forms of the `sweep` statement.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SweepStmt {
+    /// `sweep k = 1, 2, 4`, `sweep w = linspace(1, 10, 5)` or `logspace(...)`: the values of
+    /// one swept parameter or initial value.
+    Values {
+        /// The swept name.
+        name: Ident,
+        /// The values as written: numbers or constant expressions, or one
+        /// `linspace`/`logspace` call.
+        values: Vec<Expr>,
+    },
+    /// `sweep response = x, input = F0*sin(w*t), omega = w, periods = 2`: the frequency
+    /// response to fit in every case (keys `response`, `input`, `omega` or `omega_hz`,
+    /// `periods`).
+    Response(Vec<Setting>),
 }
 
 /// A statement with its spans.

@@ -29,7 +29,7 @@ mod span;
 pub use ast::{
     BinOp, CoordItem, EnergyKind, Expr, ExprKind, FamilyHead, Ident, IndexRange, InitEquation,
     InitMode, InitStmt, InitUnknown, Module, OutputItem, OutputLoop, ParamItem, Setting, StateItem,
-    Stmt, StmtKind, UnaryOp,
+    Stmt, StmtKind, SweepStmt, UnaryOp,
 };
 pub use diagnostic::{suggest, Diagnostic, Label, Severity};
 pub use event::{Assignment, EventAction, Message, MessagePart, NumberFormat, When};

@@ -42,9 +42,12 @@ pub fn decks_in(dir: &str, at_least: usize) -> Vec<String> {
     names
 }
 
-/// A fresh, empty scratch directory unique to this test process and `name`.
+/// A fresh, empty scratch directory unique to this call: tests run in parallel threads of one
+/// process and may pass the same `name`, so a counter keeps their directories apart.
 pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ergon-cli-{}-{name}", std::process::id()));
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("ergon-cli-{}-{n}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir

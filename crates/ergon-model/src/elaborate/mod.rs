@@ -10,6 +10,7 @@ mod init;
 mod loops;
 mod ranges;
 mod states;
+mod sweeps;
 
 use std::collections::{HashMap, HashSet};
 
@@ -337,6 +338,7 @@ impl Elaborator<'_> {
         let mut output_stmts = Vec::new();
         let mut init_stmts = Vec::new();
         let mut events = Vec::new();
+        let (mut sweeps, mut response) = (Vec::new(), None);
         for stmt in &module.stmts {
             match &stmt.kind {
                 StmtKind::Energy { kind, value } => {
@@ -461,6 +463,7 @@ impl Elaborator<'_> {
                 StmtKind::State(items) => self.state_rates(items),
                 StmtKind::Init(init) => init_stmts.push((init, stmt.span)),
                 StmtKind::When(w) => self.when_stmt(w, stmt.span, &mut events),
+                StmtKind::Sweep(s) => self.sweep_stmt(s, stmt.span, &mut sweeps, &mut response),
                 _ => {}
             }
         }
@@ -563,6 +566,8 @@ impl Elaborator<'_> {
             symbolic_inputs: self.opts.symbolic_inputs,
             inits,
             events,
+            sweeps,
+            response,
         })
     }
 

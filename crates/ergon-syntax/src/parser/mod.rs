@@ -7,6 +7,7 @@
 mod expr;
 mod init;
 mod stmt;
+mod sweep;
 #[cfg(test)]
 mod tests;
 mod when;
@@ -25,16 +26,15 @@ pub(crate) type PResult<T> = Result<T, Fail>;
 /// More errors than this are noise (typically a binary or wrong file).
 const MAX_ERRORS: usize = 50;
 
-const STMT_KEYWORDS: [&str; 10] = [
-    "title", "param", "coord", "let", "sim", "output", "input", "state", "init", "when",
+const STMT_KEYWORDS: [&str; 11] = [
+    "title", "param", "coord", "let", "sim", "output", "input", "state", "init", "when", "sweep",
 ];
-const RESERVED: [&str; 1] = ["sweep"];
 /// `for` and `in` write loops: `sum(x[i] for i in 1..n)`, `F(x[i]) = ... for i in 1..n`.
 const EXPR_KEYWORDS: [&str; 8] = ["if", "then", "else", "and", "or", "not", "for", "in"];
 
 /// True for words that cannot be used as names.
 pub(crate) fn is_keyword(word: &str) -> bool {
-    STMT_KEYWORDS.contains(&word) || RESERVED.contains(&word) || EXPR_KEYWORDS.contains(&word)
+    STMT_KEYWORDS.contains(&word) || EXPR_KEYWORDS.contains(&word)
 }
 
 pub(crate) struct Parser<'s> {
@@ -151,7 +151,7 @@ impl<'s> Parser<'s> {
             return false;
         }
         let word = &self.src[first.span.range()];
-        if STMT_KEYWORDS.contains(&word) || RESERVED.contains(&word) {
+        if STMT_KEYWORDS.contains(&word) {
             return true;
         }
         let second = look.next_token().kind;

@@ -1,6 +1,6 @@
 //! Statements: one per line, recognized by their first word.
 
-use super::{is_keyword, Fail, PResult, Parser, RESERVED, STMT_KEYWORDS};
+use super::{is_keyword, Fail, PResult, Parser, STMT_KEYWORDS};
 use crate::ast::{
     CoordItem, EnergyKind, Expr, ExprKind, FamilyHead, Ident, IndexRange, OutputItem, OutputLoop,
     ParamItem, Setting, StateItem, Stmt, StmtKind,
@@ -58,8 +58,8 @@ impl Parser<'_> {
                 "state" => (self.keyword_items(Self::state_item)?, head),
                 "init" => (self.init_stmt()?, head),
                 "when" => (self.when_stmt()?, head),
+                "sweep" => (self.sweep_stmt()?, head),
                 "F" if self.peek_kind() == Tok::LParen => self.force()?,
-                _ if RESERVED.contains(&word) => return self.reserved(word),
                 _ => match EnergyKind::from_letter(word) {
                     Some(kind) => (self.energy(kind)?, head),
                     None => return self.unknown_statement(),
@@ -199,19 +199,6 @@ impl Parser<'_> {
         Err(Fail)
     }
 
-    fn reserved<T>(&mut self, word: &str) -> PResult<T> {
-        self.push(
-            Diagnostic::error(
-                format!("`{word}` statements are not supported yet"),
-                self.tok.span,
-                "planned for a later version",
-            )
-            .with_help("see \"Planned extensions\" in the language guide"),
-        );
-        self.advance();
-        Err(Fail)
-    }
-
     fn unknown_statement<T>(&mut self) -> PResult<T> {
         let span = self.tok.span;
         let mut help = STATEMENT_FORMS.to_string();
@@ -259,7 +246,7 @@ impl Parser<'_> {
     }
 
     /// A name that is being defined; `what` is used in the message when it is missing.
-    fn defined_name(&mut self, what: &str) -> PResult<Ident> {
+    pub(super) fn defined_name(&mut self, what: &str) -> PResult<Ident> {
         let after = self
             .prev
             .map_or(String::new(), |p| self.text(p).to_string());

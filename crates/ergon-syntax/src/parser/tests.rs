@@ -368,12 +368,39 @@ fn recovery_reports_each_bad_line_once() {
 }
 
 #[test]
-fn reserved_and_unknown_statements() {
-    let (_, diags) = parse("when x > 1: stop\nsweep k = 1, 2\nx + 1\n");
+fn broken_and_unknown_statements() {
+    let (_, diags) = parse("when x > 1: stop\nsweep k 1, 2\nx + 1\n");
     assert_eq!(diags[0].message, "expected a quoted message after `stop`");
-    assert_eq!(diags[1].message, "`sweep` statements are not supported yet");
+    assert_eq!(
+        diags[1].message,
+        "expected `=` and the values after `sweep k`"
+    );
     assert_eq!(diags[2].message, "unknown statement");
     assert_eq!(diags.len(), 3);
+}
+
+#[test]
+fn sweep_statements() {
+    let src = "sweep k = 1, 2, 2*2\nsweep w = logspace(1, 100, 9)\n\
+               sweep response = x, input = F0*sin(w*t), omega = w\n";
+    let (module, diags) = parse(src);
+    assert!(diags.is_empty(), "{diags:?}");
+    let forms: Vec<String> = module
+        .stmts
+        .iter()
+        .map(|st| match &st.kind {
+            StmtKind::Sweep(crate::ast::SweepStmt::Values { name, values }) => {
+                format!("{} {}", name.name, values.len())
+            }
+            StmtKind::Sweep(crate::ast::SweepStmt::Response(settings)) => settings
+                .iter()
+                .map(|s| s.key.name.clone())
+                .collect::<Vec<_>>()
+                .join(","),
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    assert_eq!(forms, ["k 3", "w 1", "response,input,omega"]);
 }
 
 #[test]
