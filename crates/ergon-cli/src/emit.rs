@@ -56,10 +56,7 @@ pub fn emit(args: &EmitArgs) -> Result<(), Exit> {
             report_error(&format!("cannot write `{}`: {e}", out.display()));
             Exit(1)
         }),
-        None => {
-            print!("{program}");
-            Ok(())
-        }
+        None => crate::write_stdout(&program),
     }
 }
 

@@ -28,8 +28,7 @@ pub fn linearize(args: &LinearizeArgs) -> Result<(), Exit> {
     let lin = compiled
         .linearize(&opts, args.at)
         .map_err(|e| input.engine_error(&e))?;
-    print!("{}", render(&title, &lin));
-    Ok(())
+    crate::write_stdout(&render(&title, &lin))
 }
 
 /// `%.{decimals}e` in C's style (`1.5e-02`), with negative zero shown as zero.

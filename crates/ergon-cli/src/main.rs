@@ -2,9 +2,13 @@
 //! files, renders diagnostics, prints tables and picks exit codes (0 success, 1 invalid model
 //! or input, 2 failed simulation). Everything else lives in the library crates.
 
+mod card_output;
+mod cards;
 mod emit;
 mod input;
 mod linearize;
+mod params;
+mod progress;
 mod run;
 mod sweep;
 
@@ -104,6 +108,19 @@ struct RunArgs {
     /// Evaluate with the tape interpreter instead of native code.
     #[arg(long, hide = true)]
     interpret: bool,
+    /// Read the run's data from a fixed-format card file (by the model's `cards.layout`) and
+    /// run its cases in parallel; `-o` is then the output directory.
+    #[arg(long, value_name = "FILE")]
+    cards: Option<PathBuf>,
+    /// The layout of the card file (default: `cards.layout` beside the model).
+    #[arg(long, value_name = "FILE", requires = "cards")]
+    layout: Option<PathBuf>,
+    /// A parameter file: `NAME = VALUE` lines, arrays `K = 1, 2, 3`, `sim stop = 2`.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Worker threads of a card run (default: one per core).
+    #[arg(short = 'j', long = "jobs", value_name = "N", requires = "cards")]
+    jobs: Option<usize>,
 }
 
 fn main() -> ExitCode {
@@ -126,6 +143,21 @@ fn main() -> ExitCode {
 /// A failure already reported to the user, with its exit code.
 struct Exit(u8);
 
+/// Writes `text` to stdout. A closed pipe (`ergon derive M | head`) ends the output quietly,
+/// as it does for other Unix tools, instead of panicking like `print!`.
+pub(crate) fn write_stdout(text: &str) -> Result<(), Exit> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => {
+            report_error(&format!("cannot write to standard output: {e}"));
+            Err(Exit(1))
+        }
+    }
+}
+
 fn report_error(message: &str) {
     eprintln!("error: {message}");
 }
@@ -137,15 +169,14 @@ fn check(path: &Path) -> Result<(), Exit> {
         .prepare(&RunOptions::default())
         .map_err(|e| input.engine_error(&e))?;
     let plural = |n: usize| if n == 1 { "" } else { "s" };
-    println!(
-        "{}: ok ({} coordinate{}, {} parameter{})",
+    write_stdout(&format!(
+        "{}: ok ({} coordinate{}, {} parameter{})\n",
         path.display(),
         m.coords.len(),
         plural(m.coords.len()),
         m.params.len(),
         plural(m.params.len()),
-    );
-    Ok(())
+    ))
 }
 
 fn derive(path: &Path, latex: bool) -> Result<(), Exit> {
@@ -155,8 +186,7 @@ fn derive(path: &Path, latex: bool) -> Result<(), Exit> {
     } else {
         ergon_engine::equations_text(&mut compiled)
     };
-    print!("{text}");
-    Ok(())
+    write_stdout(&text)
 }
 
 fn convert(path: &Path, output: Option<&Path>) -> Result<(), Exit> {
@@ -174,9 +204,6 @@ fn convert(path: &Path, output: Option<&Path>) -> Result<(), Exit> {
             report_error(&format!("cannot write `{}`: {e}", out.display()));
             Exit(1)
         }),
-        None => {
-            print!("{model}");
-            Ok(())
-        }
+        None => write_stdout(&model),
     }
 }

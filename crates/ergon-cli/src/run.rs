@@ -5,7 +5,7 @@ use std::io::Write;
 use ergon_engine::{Backend, Run, RunOptions};
 use ergon_output::{NumberFormat, PlotOptions, Table};
 
-use crate::input::{self, Input};
+use crate::input::Input;
 use crate::{report_error, Exit, RunArgs, SolverArgs};
 
 /// The run options given by flags.
@@ -57,13 +57,22 @@ pub fn number_format(flag: Option<&str>, input: &Input) -> Result<NumberFormat, 
 }
 
 pub fn run(args: &RunArgs) -> Result<(), Exit> {
-    let opts = run_options(&args.solver)?;
+    if let Some(cards) = &args.cards {
+        return crate::cards::run_cards(args, cards);
+    }
+    let mut opts = run_options(&args.solver)?;
+    // A parameter file's values come first, so `--set` wins over them.
+    let params = crate::params::load(args.params.as_deref())?;
+    if let Some(p) = &params {
+        opts.overrides.splice(0..0, p.overrides.iter().cloned());
+    }
     let backend = if args.interpret {
         Backend::Interpreter
     } else {
         Backend::Jit
     };
-    let (input, compiled) = input::compile(&args.model, backend, &opts.overrides)?;
+    let (input, compiled) =
+        crate::params::compile(&args.model, backend, &opts.overrides, params.as_ref())?;
     let format = number_format(args.format.as_deref(), &input)?;
     let run = compiled.run(&opts).map_err(|e| input.engine_error(&e))?;
     for n in &run.notices {

@@ -13,9 +13,9 @@ use ergon_output::Table;
 use ergon_sweep::{
     CaseReport, Omega, ParamSpec, ResponsePlan, ResponseRequest, Status, SweepError, SweepSpec,
 };
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::input::{self, Input};
+use crate::progress::{progress, say};
 use crate::run::{run_options, to_table};
 use crate::{report_error, Exit, SolverArgs};
 
@@ -117,28 +117,6 @@ fn describe(report: &CaseReport) -> String {
         .collect::<Vec<_>>()
         .join(", ");
     format!("case {} ({values})", report.case.number)
-}
-
-fn progress(total: usize) -> ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::hidden());
-    }
-    let bar = ProgressBar::new(total as u64);
-    let style = ProgressStyle::with_template(
-        "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} cases ({eta} left) {msg}",
-    )
-    .unwrap_or_else(|_| ProgressStyle::default_bar());
-    bar.set_style(style);
-    bar
-}
-
-/// A line on stderr that does not tear the progress bar.
-fn say(bar: &ProgressBar, line: &str) {
-    if bar.is_hidden() {
-        eprintln!("{line}");
-    } else {
-        bar.println(line);
-    }
 }
 
 /// The swept names of the model's `sweep` statements, each replaced by a `--param` of the same
@@ -390,17 +368,19 @@ fn write_response(
     if fitted.is_empty() {
         return;
     }
-    println!(
-        "{:>6} {:>14} {:>14} {:>16} {:>10}",
+    let mut table = format!(
+        "{:>6} {:>14} {:>14} {:>16} {:>10}\n",
         "case", "omega_rad_s", "freq_hz", "amplitude_ratio", "phase_deg"
     );
     for (n, p) in fitted {
-        println!(
-            "{n:>6} {:>14.6e} {:>14.6e} {:>16.6e} {:>10.3}",
+        table += &format!(
+            "{n:>6} {:>14.6e} {:>14.6e} {:>16.6e} {:>10.3}\n",
             p.omega,
             p.freq_hz(),
             p.amplitude_ratio,
             p.phase_deg
         );
     }
+    // The files are written; a closed pipe only cuts the table short.
+    let _ = crate::write_stdout(&table);
 }

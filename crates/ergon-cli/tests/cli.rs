@@ -140,6 +140,20 @@ fn a_failed_run_exits_2_and_keeps_the_rows_marked_incomplete() {
     assert!(rows.iter().all(|r| r[0] < 1.0));
     assert_eq!(comments.len(), 1);
     assert!(comments[0].starts_with("# incomplete:"), "{}", comments[0]);
+    // --stats of the failed run counts the work done up to the failure.
+    let o = ergon(&["run", model.to_str().unwrap(), "-q", "--stats"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("method dopri5: "))
+        .unwrap_or_else(|| panic!("{err}"));
+    let steps: u64 = line["method dopri5: ".len()..]
+        .split(' ')
+        .next()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    assert!(steps > 0 && !line.contains(" 0 right-hand-side"), "{line}");
 }
 
 #[test]

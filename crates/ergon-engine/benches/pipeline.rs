@@ -33,19 +33,29 @@ fn rhs(c: &mut Criterion) {
     };
     let values = compiled.model.values(&[]).expect("values");
     let y: Vec<f64> = (0..2 * n).map(|i| 0.1 + 0.05 * i as f64).collect();
+    // A second state: the system skips an evaluation at the very inputs of the one before
+    // (the guards at a step's end), so the benchmark alternates between two states.
+    let y2: Vec<f64> = y.iter().map(|v| v + 1e-3).collect();
     let mut dy = vec![0.0; 2 * n];
     let mut group = c.benchmark_group("rhs nlink5");
     let mut sys = compiled.system(&values.params);
     sys.update_modes(0.0, &y).unwrap();
+    let mut flip = false;
     group.bench_function("ergon compiled (M, f, solve)", |b| {
-        b.iter(|| sys.rhs(0.0, black_box(&y), &mut dy).unwrap())
+        b.iter(|| {
+            flip = !flip;
+            let y = if flip { &y } else { &y2 };
+            sys.rhs(0.0, black_box(y), &mut dy).unwrap()
+        })
     });
     let mut solver = MassSolver::new(n);
     let mut m = vec![0.0; n * (n + 1) / 2];
     let mut f = vec![0.0; n];
     group.bench_function("hand-written Rust (M, f, solve)", |b| {
         b.iter(|| {
-            nlink_hand_written(n, black_box(&y), &mut m, &mut f);
+            flip = !flip;
+            let y = if flip { &y } else { &y2 };
+            nlink_hand_written(n, black_box(y), &mut m, &mut f);
             dy[n..].copy_from_slice(&f);
             solver.solve(&m, &mut dy[n..]).unwrap();
         })

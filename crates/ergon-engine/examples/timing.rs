@@ -156,6 +156,8 @@ fn time_phases(src: &str, repeats: usize) -> Result<PhaseTimes, String> {
         derive.push(t);
         let (roots, inputs, n_dyn) = dynamics_roots(&model, &eq);
         let (jit, t) = seconds(|| {
+            // As `compile` does: the factored form, lowered and optimized.
+            let roots = model.pool.factor_for_evaluation(&roots);
             let lowered = lower(&model.pool, &roots, &inputs, &inputs[..n_dyn], true)
                 .map_err(|e| e.to_string())?;
             let ops = lowered.program.op_count();

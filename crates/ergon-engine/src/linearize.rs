@@ -87,7 +87,11 @@ impl Compiled {
         sys.rhs(t, &y, &mut dy).map_err(fail)?;
         let mass = sys.mass_upper(t, &y);
         let (b, input_names) = self.input_matrix(t, &y, &dy, &mass, &values.params)?;
-        let eigenvalues = eigenvalues(&a);
+        let eigenvalues = eigenvalues(&a).ok_or_else(|| {
+            EngineError::Linearize(format!(
+                "at t = {t}: the eigenvalues of the {dim}x{dim} state matrix did not converge"
+            ))
+        })?;
         let oscillations = eigenvalues
             .iter()
             .filter(|(_, im)| *im > 0.0)
@@ -216,18 +220,33 @@ impl Compiled {
 
 /// Eigenvalues of a square matrix (real Schur form), sorted by magnitude then imaginary part.
 /// Parts below 1e-14 of the largest magnitude are rounding and are cleared, so a real
-/// eigenvalue prints as real.
-fn eigenvalues(a: &[Vec<f64>]) -> Vec<(f64, f64)> {
+/// eigenvalue prints as real. `None` if the QR iteration does not converge.
+fn eigenvalues(a: &[Vec<f64>]) -> Option<Vec<(f64, f64)>> {
     let m = a.len();
     if m == 0 {
-        return Vec::new();
+        return Some(Vec::new());
     }
-    let mat = DMatrix::from_fn(m, m, |i, j| a[i][j]);
-    let mut ev: Vec<(f64, f64)> = mat
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| (z.re, z.im))
-        .collect();
+    // Isolate first, as LAPACK's balancing does: a state whose row (or column) has no
+    // off-diagonal entry among the remaining states has its diagonal entry as an eigenvalue
+    // and is taken out. Models have many such states (the rates of options that are off are
+    // 0, a locked valve (KG = 0) decouples the electronics), and the zero eigenvalues they
+    // bring are defective often enough that nalgebra's shifted QR, which has no exceptional
+    // shifts, never deflates them. The QR iterations are bounded for the same reason.
+    let mut active: Vec<usize> = (0..m).collect();
+    let mut ev: Vec<(f64, f64)> = Vec::new();
+    while let Some(k) = active.iter().position(|&i| {
+        let row = active.iter().all(|&j| j == i || a[i][j] == 0.0);
+        row || active.iter().all(|&j| j == i || a[j][i] == 0.0)
+    }) {
+        let i = active.remove(k);
+        ev.push((a[i][i], 0.0));
+    }
+    let rest = active.len();
+    if rest > 0 {
+        let mat = DMatrix::from_fn(rest, rest, |r, c| a[active[r]][active[c]]);
+        let schur = nalgebra::Schur::try_new(mat, f64::EPSILON, 500 * rest)?;
+        ev.extend(schur.complex_eigenvalues().iter().map(|z| (z.re, z.im)));
+    }
     let scale = ev.iter().map(|(r, i)| r.hypot(*i)).fold(0.0, f64::max);
     for (re, im) in &mut ev {
         if re.abs() <= 1e-14 * scale {
@@ -241,5 +260,5 @@ fn eigenvalues(a: &[Vec<f64>]) -> Vec<(f64, f64)> {
         let (mx, my) = (x.0.hypot(x.1), y.0.hypot(y.1));
         mx.total_cmp(&my).then(x.1.total_cmp(&y.1))
     });
-    ev
+    Some(ev)
 }

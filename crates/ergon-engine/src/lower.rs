@@ -185,7 +185,8 @@ pub fn lower_shared(
         outputs,
     };
     Ok(Lowered {
-        program: program.optimize(),
+        // CSE and dead code, and the cost-lowering rewrites (the addition theorem).
+        program: program.reduce_cost(),
         discs: l.discs,
         keys: l.keys,
     })

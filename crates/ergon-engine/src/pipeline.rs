@@ -3,7 +3,7 @@
 use ergon_mech::{Coordinate, Equations, LagrangianSystem, MechError};
 use ergon_model::{Model, SimValues, Values, ValuesError};
 use ergon_solve::{
-    integrate, ErrorNorm, Flow, IntegrationError, Method, OdeSystem, Settings, Stats,
+    integrate_partial, ErrorNorm, Flow, IntegrationError, Method, OdeSystem, Settings, Stats,
 };
 use ergon_sym::ExprId;
 use ergon_syntax::{Diagnostic, Span};
@@ -327,10 +327,13 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
     let dynamic: Vec<ExprId> = inputs.clone();
     inputs.extend_from_slice(&params);
     let internal = |e: UnboundSymbol| EngineError::Compile(e.to_string());
+    // Compiled from the factored form (fewer operations); `equations` keep the derived one.
+    let roots = model.pool.factor_for_evaluation(&roots);
     let lowered = lower(&model.pool, &roots, &inputs, &dynamic, true).map_err(internal)?;
 
     // The states' derivatives, after the mass-matrix solve: [t, q, q', q'', s, params].
     let rate_roots: Vec<ExprId> = model.states.iter().map(|s| s.rate).collect();
+    let rate_roots = model.pool.factor_for_evaluation(&rate_roots);
     let mut rate_inputs = vec![model.time];
     rate_inputs.extend(model.coords.iter().map(|c| c.q));
     rate_inputs.extend(model.coords.iter().map(|c| c.qd));
@@ -673,22 +676,20 @@ impl Compiled {
         };
         // An event whose condition holds at the start fires there.
         let mut y0 = y0;
-        let result = if sys.initial_events(settings.t0, &mut y0) == Flow::Stop {
+        let (stats, result) = if sys.initial_events(settings.t0, &mut y0) == Flow::Stop {
             observer(settings.t0, &y0);
-            Ok(Stats {
+            let stats = Stats {
                 stopped_at: Some(settings.t0),
                 ..Stats::default()
-            })
+            };
+            (stats, Ok(()))
         } else {
-            integrate(&mut sys, &y0, settings, &mut observer)
+            integrate_partial(&mut sys, &y0, settings, &mut observer)
         };
         let mut columns = vec!["t".to_string()];
         columns.extend(self.model.outputs.iter().map(|o| o.name.clone()));
         let notices = method.notice().into_iter().collect();
-        let (stats, failure) = match result {
-            Ok(stats) => (stats, None),
-            Err(e) => (Stats::default(), Some(self.describe_failure(&e, &mut sys))),
-        };
+        let failure = result.err().map(|e| self.describe_failure(&e, &mut sys));
         let stopped = sys.stopped().cloned();
         Run {
             columns,

@@ -45,6 +45,12 @@ pub struct MechSystem {
     jac_work: Option<JacWork>,
     /// Evaluations of the compiled right-hand side.
     pub evals: u64,
+    /// The inputs of the last evaluation of the dynamics program, whose results are still in
+    /// `outputs`: the guards at the end of a step are asked at the point of its last stage
+    /// (dopri5 is FSAL), and need no second evaluation there.
+    last_inputs: Option<Vec<f64>>,
+    /// Whether `qdd` is the solve of the current `outputs` (so a repeated solve is skipped).
+    solved: bool,
     /// The model's events, if it has any.
     events: Option<EventPart>,
     /// Sticking of friction on velocities.
@@ -54,6 +60,8 @@ pub struct MechSystem {
 struct RatePart {
     eval: Box<dyn Evaluate>,
     inputs: Vec<f64>,
+    /// The inputs of the last evaluation, whose results are still in `outputs`.
+    last_inputs: Option<Vec<f64>>,
     outputs: Vec<f64>,
     discs: Vec<Disc>,
     mode_base: usize,
@@ -101,6 +109,7 @@ impl MechSystem {
             let mut inputs = vec![0.0; mode_base + r.discs.len()];
             inputs[1 + 3 * n + ns..mode_base].copy_from_slice(params);
             RatePart {
+                last_inputs: None,
                 outputs: vec![0.0; ns + r.discs.len()],
                 eval: r.eval,
                 inputs,
@@ -124,6 +133,8 @@ impl MechSystem {
             jacobian,
             jac_work: None,
             evals: 0,
+            last_inputs: None,
+            solved: false,
             events: None,
             stiction: Stiction::default(),
         }
@@ -164,22 +175,39 @@ impl MechSystem {
         self.inputs[0] = t;
         self.inputs[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
         self.inputs[1 + 2 * n..1 + 2 * n + ns].copy_from_slice(&y[2 * n..2 * n + ns]);
+        if self
+            .last_inputs
+            .as_ref()
+            .is_some_and(|last| same_bits(last, &self.inputs))
+        {
+            return;
+        }
         self.eval.eval(&self.inputs, &mut self.outputs);
         self.evals += 1;
+        self.solved = false;
+        match &mut self.last_inputs {
+            Some(last) => last.copy_from_slice(&self.inputs),
+            None => self.last_inputs = Some(self.inputs.clone()),
+        }
     }
 
     /// The accelerations from the last [`run`](Self::run), into `self.qdd`.
     fn solve(&mut self) -> Result<(), SystemError> {
         let n = self.n;
+        if self.solved {
+            return Ok(());
+        }
         self.check_finite()?;
         self.qdd
             .copy_from_slice(&self.outputs[self.n_mass..self.n_mass + n]);
         if n == 0 {
             return Ok(());
         }
-        self.solver
-            .solve(&self.outputs[..self.n_mass], &mut self.qdd)
-            .map_err(|e| SystemError {
+        let solved = self
+            .solver
+            .solve(&self.outputs[..self.n_mass], &mut self.qdd);
+        self.solved = solved.is_ok();
+        solved.map_err(|e| SystemError {
                 message: match e {
                     LinearError::Singular => "the mass matrix is singular".to_string(),
                     LinearError::IllConditioned { rcond } => {
@@ -199,7 +227,17 @@ impl MechSystem {
         r.inputs[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
         r.inputs[1 + 2 * n..1 + 3 * n].copy_from_slice(&self.qdd);
         r.inputs[1 + 3 * n..1 + 3 * n + ns].copy_from_slice(&y[2 * n..2 * n + ns]);
+        if r.last_inputs
+            .as_ref()
+            .is_some_and(|last| same_bits(last, &r.inputs))
+        {
+            return;
+        }
         r.eval.eval(&r.inputs, &mut r.outputs);
+        match &mut r.last_inputs {
+            Some(last) => last.copy_from_slice(&r.inputs),
+            None => r.last_inputs = Some(r.inputs.clone()),
+        }
     }
 
     /// The current modes of the frozen discontinuities: the dynamics program's, then the
@@ -432,6 +470,15 @@ impl MechSystem {
             self.names[k - n].clone()
         }
     }
+}
+
+/// Equal bit for bit (not as values: -0.0 and 0.0 may give different outputs, and a NaN
+/// input never matches, so it is always evaluated again).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x.to_bits() == y.to_bits() && !x.is_nan())
 }
 
 impl OdeSystem for MechSystem {

@@ -4,8 +4,11 @@
 //! matches §12 K1; the sample case runs, the table stays at rest without a command, and the
 //! 10 in/s vertical step-velocity case strokes out with the report's message.
 
+mod ddts_common;
+
 use std::time::Instant;
 
+use ddts_common::{column, coord_index, set, unpack, Lcg};
 use ergon_engine::{Backend, Compiled, RunOptions};
 use ergon_model::Values;
 use ergon_solve::Settings;
@@ -32,46 +35,13 @@ fn compile() -> Compiled {
     compiled
 }
 
-fn set(pairs: &[(&str, f64)]) -> RunOptions {
-    RunOptions {
-        overrides: pairs.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
-        ..RunOptions::default()
-    }
-}
-
-fn coord_index(c: &Compiled, name: &str) -> usize {
-    c.model
-        .coords
-        .iter()
-        .position(|k| k.name == name)
-        .unwrap_or_else(|| panic!("no coordinate {name}"))
-}
-
-fn column(names: &[String], name: &str) -> usize {
-    names
-        .iter()
-        .position(|c| c == name)
-        .unwrap_or_else(|| panic!("no column {name}"))
-}
-
 /// The full 18×18 mass matrix at the positions `q` (velocities and states do not enter it).
 fn mass(c: &Compiled, values: &Values, q: &[f64]) -> DMatrix<f64> {
     let n = c.model.coords.len();
     let mut y = values.y0();
     y[..n].copy_from_slice(q);
     let mut sys = c.system(&values.params);
-    let upper = sys.mass_upper(0.0, &y);
-    let mut m = DMatrix::zeros(n, n);
-    let mut k = 0;
-    for i in 0..n {
-        for j in i..n {
-            m[(i, j)] = upper[k];
-            m[(j, i)] = upper[k];
-            k += 1;
-        }
-    }
-    assert_eq!(k, upper.len());
-    m
+    unpack(n, &sys.mass_upper(0.0, &y))
 }
 
 fn rot_x(a: f64) -> Matrix3<f64> {
@@ -122,18 +92,6 @@ fn symmetric_layout() -> Vec<(String, f64)> {
         o.push((n.to_string(), v));
     }
     o
-}
-
-/// A small deterministic generator (no dependency), uniform in [-1, 1).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
 }
 
 fn random_pose(rng: &mut Lcg, n: usize) -> Vec<f64> {

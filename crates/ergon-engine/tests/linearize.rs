@@ -140,3 +140,35 @@ fn first_order_filter_linearizes_to_minus_one_over_tau() {
     assert_eq!(lin.eigenvalues, vec![(-4.0, 0.0)]);
     assert!(lin.oscillations.is_empty());
 }
+
+#[test]
+fn decoupled_states_keep_their_exact_eigenvalues() {
+    // States that no other state reads (f, and the integrators i1, i2 of x1), or that read
+    // nothing else (g), are eigenvalues by themselves: the linearization takes them out
+    // before the QR iteration (a chain of integrators is a defective zero eigenvalue, on
+    // which the iteration alone may never converge) and the chain's modes are unchanged.
+    let src = chain()
+        + "state f = 0 : f' = -5*f + x1\nstate g = 1 : g' = -2*g\n\
+           state i1 = 0 : i1' = x1\nstate i2 = 0 : i2' = i1\n";
+    let mut c = compile(&src);
+    let lin = c.linearize(&RunOptions::default(), None).unwrap();
+    assert_eq!(lin.eigenvalues.len(), 10);
+    let count = |want: f64| {
+        lin.eigenvalues
+            .iter()
+            .filter(|&&(re, im)| re == want && im == 0.0)
+            .count()
+    };
+    assert_eq!(
+        (count(0.0), count(-2.0), count(-5.0)),
+        (2, 1, 1),
+        "{:?}",
+        lin.eigenvalues
+    );
+    let w0 = (50.0_f64 / 2.0).sqrt();
+    assert_eq!(lin.oscillations.len(), 3);
+    for (j, o) in lin.oscillations.iter().enumerate() {
+        let w = 2.0 * w0 * ((j + 1) as f64 * std::f64::consts::PI / 8.0).sin();
+        assert!((o.natural_hz * 2.0 * std::f64::consts::PI - w).abs() < 1e-9 * w);
+    }
+}

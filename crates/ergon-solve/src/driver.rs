@@ -28,6 +28,33 @@ pub fn integrate(
     s: &Settings,
     observer: &mut dyn FnMut(f64, &[f64]) -> Flow,
 ) -> Result<Stats, IntegrationError> {
+    let (stats, result) = integrate_partial(sys, y0, s, observer);
+    result.map(|()| stats)
+}
+
+/// [`integrate`], returning the statistics of the run also when it fails: the steps,
+/// rejections and evaluations spent up to the failure (`ergon run --stats` of a failed run).
+pub fn integrate_partial(
+    sys: &mut dyn OdeSystem,
+    y0: &[f64],
+    s: &Settings,
+    observer: &mut dyn FnMut(f64, &[f64]) -> Flow,
+) -> (Stats, Result<(), IntegrationError>) {
+    match start(sys, y0, s) {
+        Ok(mut run) => {
+            let result = run.go(observer);
+            (run.finish_stats(), result)
+        }
+        Err(e) => (Stats::default(), Err(e)),
+    }
+}
+
+/// Checks the settings and the initial state and sets up the run.
+fn start<'a>(
+    sys: &'a mut dyn OdeSystem,
+    y0: &[f64],
+    s: &'a Settings,
+) -> Result<Run<'a>, IntegrationError> {
     s.validate()?;
     let n = sys.dim();
     if y0.len() != n {
@@ -54,7 +81,7 @@ pub fn integrate(
     let stiffness =
         (s.method == Method::Auto && control == Control::Modern).then(StiffnessTest::default);
     let ng = sys.n_guards();
-    let mut run = Run {
+    Ok(Run {
         sys,
         s,
         control,
@@ -76,8 +103,7 @@ pub fn integrate(
         last_switch: f64::NEG_INFINITY,
         small_switches: 0,
         stopped: false,
-    };
-    run.go(observer)
+    })
 }
 
 /// The print times t0 + k·P, with t1 standing in for the first one that reaches it.
@@ -145,7 +171,7 @@ impl Run<'_> {
     fn go(
         &mut self,
         observer: &mut dyn FnMut(f64, &[f64]) -> Flow,
-    ) -> Result<Stats, IntegrationError> {
+    ) -> Result<(), IntegrationError> {
         let s = self.s;
         self.sys
             .update_modes(self.t, &self.y)
@@ -176,14 +202,20 @@ impl Run<'_> {
                 break;
             }
         }
-        self.stats.rhs_evals = self.evals_done + self.stepper.evals();
+        Ok(())
+    }
+
+    /// The statistics so far, with the evaluation counts of the engines used.
+    fn finish_stats(&self) -> Stats {
+        let mut stats = self.stats;
+        stats.rhs_evals = self.evals_done + self.stepper.evals();
         if let Some(ros) = self.stepper.rosenbrock() {
-            self.stats.jacobian_evals = ros.jacobian_evals;
-            self.stats.lu_factorizations = ros.factorizations();
-            self.stats.jacobian_fd = ros.jacobian_fd;
-            self.stats.time_derivative_fd = ros.time_derivative_fd;
+            stats.jacobian_evals = ros.jacobian_evals;
+            stats.lu_factorizations = ros.factorizations();
+            stats.jacobian_fd = ros.jacobian_fd;
+            stats.time_derivative_fd = ros.time_derivative_fd;
         }
-        Ok(self.stats)
+        stats
     }
 
     fn eval_guards_cur(&mut self) -> Result<(), IntegrationError> {

@@ -41,9 +41,11 @@ enum Factor {
 ///
 /// The Cholesky factorization is written here, on the packed upper triangle the compiled
 /// code produces, because nalgebra's dynamically sized Cholesky spends most of its time on
-/// bookkeeping at the sizes of mass matrices (it took 0.6 µs for a 10×10 matrix, this one a
-/// third of that), and the solve runs at every right-hand-side evaluation. A matrix that is
-/// not positive definite falls back to nalgebra's LU with partial pivoting, which allocates.
+/// bookkeeping at the sizes of mass matrices (it took 0.6 µs for a 10×10 matrix), and the
+/// solve runs at every right-hand-side evaluation. It factors `M = UᵀU` in the packed layout
+/// itself, by rows (outer products), so every inner loop runs over contiguous memory and the
+/// divisions are one reciprocal per pivot. A matrix that is not positive definite falls back
+/// to nalgebra's LU with partial pivoting, which allocates.
 ///
 /// The condition check uses Hager's 1-norm estimator of ‖M⁻¹‖₁ (with Higham's extra test
 /// vector), run on the factorization already computed, when the pivot screen
@@ -51,8 +53,10 @@ enum Factor {
 /// rcond, by at most a small factor in practice.
 pub struct MassSolver {
     n: usize,
-    /// The Cholesky factor L, row-major n×n (lower triangle used).
-    l: Vec<f64>,
+    /// The Cholesky factor U of M = UᵀU, packed like M (row i holds U[i][i..n]).
+    u: Vec<f64>,
+    /// 1 / U[i][i].
+    inv_diag: Vec<f64>,
     x: Vec<f64>,
     z: Vec<f64>,
     last_rcond: Option<f64>,
@@ -63,7 +67,8 @@ impl MassSolver {
     pub fn new(n: usize) -> Self {
         Self {
             n,
-            l: vec![0.0; n * n],
+            u: vec![0.0; n * (n + 1) / 2],
+            inv_diag: vec![0.0; n],
             x: vec![0.0; n],
             z: vec![0.0; n],
             last_rcond: None,
@@ -101,10 +106,10 @@ impl MassSolver {
         if n == 0 {
             return Ok(());
         }
-        if m_upper.iter().chain(f.iter()).any(|v| !v.is_finite()) {
+        if !all_finite(m_upper) || !all_finite(f) {
             return Err(LinearError::Singular);
         }
-        let factor = if cholesky_packed(m_upper, n, &mut self.l) {
+        let factor = if cholesky_packed(m_upper, n, &mut self.u, &mut self.inv_diag) {
             Factor::Chol
         } else {
             let mut m = DMatrix::zeros(n, n);
@@ -129,7 +134,7 @@ impl MassSolver {
     fn apply(&self, factor: &Factor, b: &mut [f64]) -> bool {
         match factor {
             Factor::Chol => {
-                cholesky_solve(&self.l, self.n, b);
+                cholesky_solve(&self.u, &self.inv_diag, self.n, b);
                 true
             }
             Factor::Lu(lu) => {
@@ -149,11 +154,13 @@ impl MassSolver {
     ) -> Result<(), LinearError> {
         let screened = match factor {
             Factor::Chol => {
-                let n = self.n;
-                let (lo, hi) = (0..n).fold((f64::INFINITY, 0.0_f64), |(lo, hi), i| {
-                    let d = self.l[i * n + i];
-                    (lo.min(d), hi.max(d))
-                });
+                // The pivots are U[i][i] = 1 / inv_diag[i]: the ratio is the same.
+                let (lo, hi) = self
+                    .inv_diag
+                    .iter()
+                    .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &r| {
+                        (lo.min(r), hi.max(r))
+                    });
                 let screen = (lo / hi).powi(2);
                 (screen >= SCREEN_RCOND).then_some(screen)
             }
@@ -174,7 +181,7 @@ impl MassSolver {
         }
         let mut x = std::mem::take(&mut self.x);
         x.copy_from_slice(f);
-        let ok = self.apply(factor, &mut x) && x.iter().all(|v| v.is_finite());
+        let ok = self.apply(factor, &mut x) && all_finite(&x);
         if ok {
             f.copy_from_slice(&x);
             self.last_rcond = Some(rcond);
@@ -248,44 +255,79 @@ impl MassSolver {
     }
 }
 
-/// Cholesky M = L·Lᵀ of the packed upper triangle into `l` (row-major n×n, lower part).
-/// False when M is not (numerically) positive definite.
-fn cholesky_packed(m_upper: &[f64], n: usize, l: &mut [f64]) -> bool {
-    // Row i of the packed upper triangle starts at i·n − i(i−1)/2; (j, i) for j ≤ i is the
-    // entry (i − j) places into row j.
-    let row_start = |i: usize| i * n - i * i.saturating_sub(1) / 2;
-    for i in 0..n {
-        for j in 0..=i {
-            let a = m_upper[row_start(j) + (i - j)];
-            let (li, lj) = (&l[i * n..i * n + j], &l[j * n..j * n + j]);
-            let dot: f64 = li.iter().zip(lj).map(|(p, q)| p * q).sum();
-            let v = a - dot;
-            if i == j {
-                if v <= 0.0 || !v.is_finite() {
-                    return false;
-                }
-                l[i * n + i] = v.sqrt();
-            } else {
-                l[i * n + j] = v / l[j * n + j];
-            }
+/// Whether every entry is finite; without an early exit, so that it compiles to a few vector
+/// instructions (it runs at every solve).
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
+}
+
+/// Cholesky `M = UᵀU` of the packed upper triangle into `u` (the same packed layout) and the
+/// pivots' reciprocals into `inv_diag`. False when M is not (numerically) positive definite.
+///
+/// Row k of U is row k of what is left of M, scaled by 1/√pivot; what is left is then updated
+/// by the outer product of that row with itself: `W[i][j] -= U[k][i]·U[k][j]` for
+/// `k < i <= j`, one contiguous `axpy` per row i.
+fn cholesky_packed(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64]) -> bool {
+    u.copy_from_slice(m_upper);
+    let mut start = 0;
+    for (k, inv) in inv_diag.iter_mut().enumerate().take(n) {
+        let len = n - k;
+        let (done, rest) = u.split_at_mut(start + len);
+        let row = &mut done[start..];
+        let d = row[0];
+        if d <= 0.0 || !d.is_finite() {
+            return false;
         }
+        let p = d.sqrt();
+        let r = 1.0 / p;
+        *inv = r;
+        row[0] = p;
+        for v in &mut row[1..] {
+            *v *= r;
+        }
+        // Rows k+1.. of the remainder, each starting at its diagonal. Index loops over
+        // equal-length slices: fewer instructions than iterator adaptors at these lengths.
+        let mut at = 0;
+        for i in 1..len {
+            let a = row[i];
+            let m = len - i;
+            let (target, src) = (&mut rest[at..at + m], &row[i..i + m]);
+            for j in 0..m {
+                target[j] -= a * src[j];
+            }
+            at += m;
+        }
+        start += len;
     }
     true
 }
 
-/// Solves L·Lᵀ x = b in place.
-fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
-    for i in 0..n {
-        let row = &l[i * n..i * n + i];
-        let dot: f64 = row.iter().zip(&b[..i]).map(|(p, q)| p * q).sum();
-        b[i] = (b[i] - dot) / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut v = b[i];
-        for k in i + 1..n {
-            v -= l[k * n + i] * b[k];
+/// Solves `UᵀU x = b` in place (`u` packed by rows, as [`cholesky_packed`] leaves it).
+fn cholesky_solve(u: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
+    // Uᵀ y = b, by columns of Uᵀ (rows of U): contiguous.
+    let mut start = 0;
+    for k in 0..n {
+        let len = n - k;
+        let row = &u[start..start + len];
+        let y = b[k] * inv_diag[k];
+        b[k] = y;
+        let (tail, urow) = (&mut b[k + 1..n], &row[1..len]);
+        for j in 0..len - 1 {
+            tail[j] -= urow[j] * y;
         }
-        b[i] = v / l[i * n + i];
+        start += len;
+    }
+    // U x = y, by rows of U: contiguous dot products.
+    for k in (0..n).rev() {
+        let len = n - k;
+        start -= len;
+        let row = &u[start..start + len];
+        let (urow, tail) = (&row[1..len], &b[k + 1..n]);
+        let mut dot = 0.0;
+        for j in 0..len - 1 {
+            dot += urow[j] * tail[j];
+        }
+        b[k] = (b[k] - dot) * inv_diag[k];
     }
 }
 

@@ -16,6 +16,7 @@ mod arith;
 mod diff;
 mod error;
 mod eval;
+mod factor;
 mod funcs;
 mod node;
 mod number;

@@ -21,6 +21,7 @@ mod interpreter;
 mod jit;
 mod optimize;
 mod program;
+mod reduce;
 mod semantics;
 
 pub use error::TapeError;

@@ -122,6 +122,8 @@ impl MechSystem {
         for &j in &coords {
             self.qdd[j] = 0.0;
         }
+        // `qdd` is no longer the plain solve of the outputs.
+        self.solved = false;
         Ok(())
     }
 

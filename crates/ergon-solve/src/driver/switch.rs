@@ -76,21 +76,50 @@ impl Run<'_> {
             tol,
             &[],
         )?;
-        let hints = rough.map_or_else(Vec::new, |c| vec![c.tb, c.ta]);
-
         // Phase 2: on true RK steps from t0, so the switch point is a genuine RK solution.
+        // Each evaluation is a whole step, so it starts where phase 1 ended: one step to the
+        // interpolant's crossing, then a Newton step on the crossing guard with the
+        // interpolant's slope, pushed a little past the root so that the bracket closes
+        // around it (the two solutions differ by about the local error). The states of
+        // the steps are kept, so the one at the switch need not be computed again.
         ga.copy_from_slice(&self.g_cur);
         gb.copy_from_slice(&self.g_new);
         let stepper = &mut self.stepper;
         let y0 = &self.y;
+        let mut taken: Vec<(f64, Vec<f64>)> = Vec::new();
+        let mut step_to = |t: f64, g: &mut [f64]| -> Result<(), IntegrationError> {
+            stepper.step(sys, t0, y0, t - t0)?;
+            taken.push((t, stepper.y_new().to_vec()));
+            sys.guards(t, stepper.y_new(), g)
+                .map_err(|e| IntegrationError::system(t, stepper.y_new(), e))
+        };
+        let (mut ta, mut tb) = (t0, t_end);
+        let mut hints = Vec::new();
+        if let Some(c) = rough {
+            let g = &mut self.g_tmp;
+            step_to(c.tb, g)?;
+            let crossed = ga.iter().zip(g.iter()).any(|(&a, &v)| a >= 0.0 && v < 0.0);
+            if crossed {
+                tb = c.tb;
+                gb.copy_from_slice(g);
+            } else {
+                ta = c.tb;
+                ga.copy_from_slice(g);
+            }
+            let d = -g[c.guard] / c.slope;
+            if d.is_finite() && c.slope < 0.0 {
+                // Past the Newton root by a tenth of the correction (the slope is the
+                // interpolant's) and by the margin `locate` keeps from an end.
+                let tau = c.tb + d + (0.1 * d.abs() + 1e-3 * tol).copysign(d);
+                if ta < tau && tau < tb {
+                    hints.push(tau);
+                }
+            }
+        }
         let exact = locate(
-            |t, g| {
-                stepper.step(sys, t0, y0, t - t0)?;
-                sys.guards(t, stepper.y_new(), g)
-                    .map_err(|e| IntegrationError::system(t, stepper.y_new(), e))
-            },
-            t0,
-            t_end,
+            &mut step_to,
+            ta,
+            tb,
             &mut ga,
             &mut gb,
             &mut self.g_tmp,
@@ -100,8 +129,11 @@ impl Run<'_> {
         let Some(cross) = exact else {
             return Ok(false);
         };
-        // Phase 2 overwrote the engine's output; retake the step to the bracket's right end.
-        self.stepper.step(self.sys, t0, &self.y, cross.tb - t0)?;
+        // The step to the bracket's right end: kept from phase 2, or taken again.
+        match taken.iter().rev().find(|(t, _)| *t == cross.tb) {
+            Some((_, y)) => self.stepper.y_new_mut().copy_from_slice(y),
+            None => self.stepper.step(self.sys, t0, &self.y, cross.tb - t0)?,
+        }
         self.t = cross.tb;
         std::mem::swap(&mut self.y, self.stepper.y_new_mut());
         self.k1_valid = false;

@@ -1,0 +1,185 @@
+//! The readable parameter file: `NAME = VALUE` lines, `#` comments, arrays as
+//! `KG = 40, 40, 40, 40, 40, 40` (setting `KG[1]` to `KG[6]`) or per index `KG[3] = 40`, and
+//! the run's times as `sim start = 0, stop = 2, print = 0.01`.
+
+use crate::ParamsError;
+
+/// What a parameter file sets.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ParamFile {
+    /// Overrides in file order (`("KG[1]", 40.0)`); a later line wins over an earlier one.
+    pub overrides: Vec<(String, f64)>,
+    /// `sim` settings in file order: `("stop", 2.0)`. The names are `start`, `stop`, `print`.
+    pub sim: Vec<(String, f64)>,
+}
+
+/// The `sim` settings a parameter file may give.
+pub const SIM_SETTINGS: [&str; 3] = ["start", "stop", "print"];
+
+fn is_name(s: &str) -> bool {
+    let mut c = s.chars();
+    c.next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && c.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// Column (1-based, characters) of the byte offset `at` in `line`.
+fn column(line: &str, at: usize) -> usize {
+    line[..at.min(line.len())].chars().count() + 1
+}
+
+/// Parse a parameter file.
+pub fn parse_params(text: &str) -> Result<ParamFile, ParamsError> {
+    let mut out = ParamFile::default();
+    for (i, raw) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let body = raw.split('#').next().unwrap_or("");
+        if body.trim().is_empty() {
+            continue;
+        }
+        let at = |sub: &str| -> usize {
+            // Byte offset of `sub`, a slice of `raw`.
+            (sub.as_ptr() as usize).saturating_sub(raw.as_ptr() as usize)
+        };
+        let bad = |sub: &str, why: String| ParamsError {
+            line: line_no,
+            column: column(raw, at(sub)),
+            length: sub.chars().count().max(1),
+            why,
+        };
+        let trimmed = body.trim_start();
+        if let Some(rest) = trimmed.strip_prefix("sim ") {
+            for item in rest.split(',') {
+                let item_t = item.trim();
+                let Some((name, value)) = item_t.split_once('=') else {
+                    return Err(bad(
+                        item_t,
+                        "a sim setting is NAME = VALUE, as in `sim stop = 2`".into(),
+                    ));
+                };
+                let name = name.trim();
+                if !SIM_SETTINGS.contains(&name) {
+                    return Err(bad(name, format!("`{name}` is not a sim setting of a parameter file (start, stop, print)")));
+                }
+                let v = value.trim();
+                out.sim
+                    .push((name.to_string(), number(v).map_err(|w| bad(v, w))?));
+            }
+            continue;
+        }
+        let Some((lhs, rhs)) = body.split_once('=') else {
+            let t = body.trim();
+            return Err(bad(t, "expected NAME = VALUE".into()));
+        };
+        let name = lhs.trim();
+        let (base, index) = match name.split_once('[') {
+            Some((b, ix)) => {
+                let Some(ix) = ix.strip_suffix(']') else {
+                    return Err(bad(name, format!("`{name}`: an index is written NAME[i]")));
+                };
+                match ix.trim().parse::<usize>() {
+                    Ok(k) if k >= 1 => (b.trim(), Some(k)),
+                    _ => {
+                        return Err(bad(
+                            name,
+                            format!("`{name}`: the index must be a whole number from 1"),
+                        ))
+                    }
+                }
+            }
+            None => (name, None),
+        };
+        if !is_name(base) {
+            return Err(bad(
+                if name.is_empty() { body } else { name },
+                format!("`{name}` is not a parameter name"),
+            ));
+        }
+        let values: Vec<&str> = rhs.split(',').map(str::trim).collect();
+        let mut nums = Vec::with_capacity(values.len());
+        for (k, v) in values.iter().enumerate() {
+            // Find the k-th value's text inside rhs for the column.
+            let piece = rhs.split(',').nth(k).unwrap_or(rhs);
+            let piece = piece.trim();
+            let piece = if piece.is_empty() { rhs } else { piece };
+            nums.push(number(v).map_err(|w| bad(piece, w))?);
+        }
+        match (index, nums.len()) {
+            (Some(k), 1) => out.overrides.push((format!("{base}[{k}]"), nums[0])),
+            (Some(_), _) => {
+                return Err(bad(
+                    rhs.trim(),
+                    format!("`{name}` is one element: give one value"),
+                ))
+            }
+            (None, 1) => out.overrides.push((base.to_string(), nums[0])),
+            (None, _) => out.overrides.extend(
+                nums.iter()
+                    .enumerate()
+                    .map(|(k, &v)| (format!("{base}[{}]", k + 1), v)),
+            ),
+        }
+    }
+    Ok(out)
+}
+
+fn number(v: &str) -> Result<f64, String> {
+    if v.is_empty() {
+        return Err("a value is missing".into());
+    }
+    match v.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(format!("`{v}` is not a number")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_arrays_indices_and_sim() {
+        let p = parse_params(
+            "# comment\nMT = 15.5405   # table mass\nKG = 40, 40,40\nKF[2] = 7.5\nsim start = 0, stop = 2.5\n\n",
+        )
+        .unwrap();
+        assert_eq!(
+            p.overrides,
+            vec![
+                ("MT".to_string(), 15.5405),
+                ("KG[1]".to_string(), 40.0),
+                ("KG[2]".to_string(), 40.0),
+                ("KG[3]".to_string(), 40.0),
+                ("KF[2]".to_string(), 7.5),
+            ]
+        );
+        assert_eq!(
+            p.sim,
+            vec![("start".to_string(), 0.0), ("stop".to_string(), 2.5)]
+        );
+    }
+
+    #[test]
+    fn errors_have_line_and_column() {
+        let e = |t: &str| parse_params(t).unwrap_err().to_string();
+        assert_eq!(
+            e("MT = 1\nKG = 40, 4o\n"),
+            "line 2, column 10: `4o` is not a number"
+        );
+        assert_eq!(e("MT 1\n"), "line 1, column 1: expected NAME = VALUE");
+        assert_eq!(
+            e("KG[0] = 1\n"),
+            "line 1, column 1: `KG[0]`: the index must be a whole number from 1"
+        );
+        assert_eq!(
+            e("KG[2] = 1, 2\n"),
+            "line 1, column 9: `KG[2]` is one element: give one value"
+        );
+        assert_eq!(e("sim stop = 2, step = 1\n"), "line 1, column 15: `step` is not a sim setting of a parameter file (start, stop, print)");
+        assert_eq!(
+            e("  2x = 1\n"),
+            "line 1, column 3: `2x` is not a parameter name"
+        );
+        assert_eq!(e("KG = 1,,2\n"), "line 1, column 5: a value is missing");
+    }
+}

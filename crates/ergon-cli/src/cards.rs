@@ -1,0 +1,639 @@
+//! `ergon run MODEL --cards FILE -o DIR`: the model driven by a fixed-format card file read
+//! through the layout shipped beside the model (`cards.layout`, or `--layout`). Each data
+//! set of the file becomes one parallel sweep (ergon-sweep's runner) of its cases (the
+//! product of its case lists), each case from the initial conditions, with a progress bar.
+//! Per case it writes `case_NNN.csv` (the printed groups at the print interval, columns
+//! `G<group>.<name>`) and `case_NNN_group<G>.png` (the plotted groups at the plot interval,
+//! three curves per frame), and per data set `summary.csv`, `frequency_response.csv` and
+//! `bode.png`. A failed case prints the report's message and the others go on.
+
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use ergon_cards::{Action, DataSet, GroupSpec, Layout, ParamFile};
+use ergon_engine::{Backend, RunOptions};
+use ergon_model::{Model, Output};
+use ergon_output::Table;
+use ergon_sweep::{Case, Omega, ResponseRequest, Status, SweepError, SweepSpec};
+
+use crate::card_output::{describe, plot_group, print_listings, print_response, Col, Pick};
+use crate::input;
+use crate::params::{read_text, render_at, set_sim};
+use crate::progress::{progress, say};
+use crate::run::run_options;
+use crate::{report_error, Exit, RunArgs};
+
+/// The report's message for a case whose mass matrix could not be solved.
+pub const MASS_MATRIX_MESSAGE: &str = "ERROR WHILE INVERTING MASS MATRIX...GO TO NEXT CASE.";
+
+/// The report's message for a failed integration at time `t`.
+pub fn integration_message(t: f64) -> String {
+    format!("THE INTEGRATION HAS FAILED AT T = {t:.4}. ABORT AND GO TO NEXT CASE.")
+}
+
+/// Whether an engine message is a failed mass-matrix solve. The engine reports these as
+/// text (`the mass matrix is singular ...`, `... badly conditioned ...`), so the test is on
+/// the wording; `tests/cards.rs` pins it.
+fn is_mass_matrix_failure(message: &str) -> bool {
+    message.contains("mass matrix is singular")
+        || message.contains("mass matrix is badly conditioned")
+}
+
+/// The columns of a group: its frames' columns, or for a `states` group every state of the
+/// model and its derivative, in the state vector's order with velocities first (the
+/// report's Group 4 lists velocities, then displacements, then the first-order states).
+fn group_columns(group: &GroupSpec, model: &Model) -> Vec<Col> {
+    let g = group.number;
+    if !group.states {
+        return group
+            .columns()
+            .map(|c| Col {
+                name: format!("G{g}.{}", c.name),
+                expr: c.expr.clone(),
+                line: c.line,
+            })
+            .collect();
+    }
+    let mut vars: Vec<(String, String)> = Vec::new();
+    for c in &model.coords {
+        vars.push((format!("{}'", c.name), format!("{}''", c.name)));
+    }
+    for c in &model.coords {
+        vars.push((c.name.clone(), format!("{}'", c.name)));
+    }
+    for s in &model.states {
+        vars.push((s.name.clone(), format!("{}'", s.name)));
+    }
+    vars.into_iter()
+        .flat_map(|(v, d)| {
+            [
+                Col {
+                    name: format!("G{g}.{v}"),
+                    expr: v.clone(),
+                    line: 0,
+                },
+                Col {
+                    name: format!("G{g}.D({v})"),
+                    expr: d,
+                    line: 0,
+                },
+            ]
+        })
+        .collect()
+}
+
+/// Where the layout is: `--layout`, else `cards.layout` beside the model.
+fn layout_path(args: &RunArgs) -> PathBuf {
+    args.layout
+        .clone()
+        .unwrap_or_else(|| args.model.with_file_name("cards.layout"))
+}
+
+/// `ergon run MODEL --cards FILE`.
+pub fn run_cards(args: &RunArgs, cards: &Path) -> Result<(), Exit> {
+    let mut base = run_options(&args.solver)?;
+    let set_flags = std::mem::take(&mut base.overrides);
+    let params = crate::params::load(args.params.as_deref())?;
+    let lpath = layout_path(args);
+    let ltext = read_text(&lpath)?;
+    let layout = ergon_cards::parse_layout(&ltext).map_err(|e| {
+        render_at(&lpath, &ltext, e.line, None, &e.why, "in this line", None);
+        Exit(1)
+    })?;
+    let ctext = read_text(cards)?;
+    let sets = ergon_cards::read_cards(&layout, &ctext).map_err(|e| {
+        let label = match &e.field {
+            Some(f) => format!("field {f}"),
+            None => format!("card {}", e.card),
+        };
+        render_at(
+            cards,
+            &ctext,
+            e.line,
+            e.columns,
+            &e.to_string(),
+            &label,
+            e.help.clone(),
+        );
+        Exit(1)
+    })?;
+    let dir = args.output.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "{}_cards",
+            args.model
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "ergon".into())
+        ))
+    });
+    let mut code = 0u8;
+    for set in &sets {
+        for w in &set.warnings {
+            eprintln!("warning: {}: data set {}: {w}", cards.display(), set.number);
+        }
+        let sub = if sets.len() == 1 {
+            dir.clone()
+        } else {
+            dir.join(format!("set_{}", set.number))
+        };
+        let ctx = SetRun {
+            args,
+            layout: &layout,
+            layout_path: &lpath,
+            set,
+            params: params.as_ref(),
+            set_flags: &set_flags,
+            base: &base,
+            dir: &sub,
+            many: sets.len() > 1,
+        };
+        code = code.max(ctx.run()?);
+    }
+    if code != 0 {
+        return Err(Exit(code));
+    }
+    Ok(())
+}
+
+/// Everything one data set's run needs.
+struct SetRun<'a> {
+    args: &'a RunArgs,
+    layout: &'a Layout,
+    layout_path: &'a Path,
+    set: &'a DataSet,
+    params: Option<&'a ParamFile>,
+    set_flags: &'a [(String, f64)],
+    base: &'a RunOptions,
+    dir: &'a Path,
+    many: bool,
+}
+
+/// A data set's compiled model and what its cases' files need.
+struct Prepared<'a> {
+    input: input::Input,
+    compiled: ergon_engine::Compiled,
+    opts: RunOptions,
+    /// The output names (the groups' columns, or the model's own list).
+    names: Vec<String>,
+    cols: Vec<(u32, Col)>,
+    print_pick: Pick,
+    plot_groups: Vec<&'a GroupSpec>,
+    /// The case-list parameters.
+    swept: Vec<String>,
+    request: Option<ResponseRequest>,
+    plan: Option<ergon_sweep::ResponsePlan>,
+    t0: f64,
+    base_iv: f64,
+    plot_iv: f64,
+}
+
+impl SetRun<'_> {
+    fn sweep_error(&self, e: &SweepError) -> Exit {
+        report_error(&e.to_string());
+        Exit(1)
+    }
+
+    /// Check that every parameter a card sets is a parameter of the model, naming the
+    /// layout line that maps it.
+    fn check_targets(&self, model: &Model) -> Result<(), Exit> {
+        let known = |n: &str| model.params.iter().any(|p| p.name == n);
+        let mut names: Vec<(String, usize, u32, String)> = Vec::new();
+        for card in &self.layout.cards {
+            for f in &card.fields {
+                match &f.action {
+                    Action::Params(t) => {
+                        for n in t.iter().flatten() {
+                            names.push((n.clone(), f.line, card.number, f.name.clone()));
+                        }
+                    }
+                    Action::Cases(p) => {
+                        names.push((p.clone(), f.line, card.number, f.name.clone()))
+                    }
+                    _ => {}
+                }
+            }
+        }
+        for (name, line, card, field) in names {
+            if known(&name) {
+                continue;
+            }
+            let hint = ergon_syntax::suggest(&name, model.params.iter().map(|p| p.name.as_str()))
+                .map(|s| format!("did you mean `{s}`?"));
+            render_at(
+                self.layout_path,
+                &read_text(self.layout_path)?,
+                line,
+                None,
+                &format!(
+                    "card {card}, field {field}: `{name}` is not a parameter of the model `{}`",
+                    self.args.model.display()
+                ),
+                "maps a card value to it",
+                hint,
+            );
+            return Err(Exit(1));
+        }
+        Ok(())
+    }
+
+    /// Load the model with the data set's values, check the card targets, set the times,
+    /// replace the outputs by the groups' columns, plan the frequency response and compile.
+    fn prepare(&self) -> Result<Prepared<'_>, Exit> {
+        let set = self.set;
+        // Later overrides win: the parameter file, then the cards, then --set.
+        let mut overrides: Vec<(String, f64)> =
+            self.params.map(|p| p.overrides.clone()).unwrap_or_default();
+        overrides.extend(set.params.iter().cloned());
+        overrides.extend(self.set_flags.iter().cloned());
+        let opts = RunOptions {
+            overrides,
+            ..self.base.clone()
+        };
+        let (input, loaded) = input::load(&self.args.model, &opts.overrides)?;
+        let mut model = loaded.model;
+        self.check_targets(&model)?;
+
+        // Times: the cards' start and stop; rows at the finer of the print and plot
+        // intervals, the other picked from them.
+        let fail = |e: String| {
+            report_error(&e);
+            Exit(1)
+        };
+        for (name, v) in self.params.map(|p| p.sim.as_slice()).unwrap_or_default() {
+            set_sim(&mut model, name, *v).map_err(fail)?;
+        }
+        if let Some(v) = set.start {
+            set_sim(&mut model, "start", v).map_err(fail)?;
+        }
+        if let Some(v) = set.stop {
+            set_sim(&mut model, "stop", v).map_err(fail)?;
+        }
+        let model_sim = model.sim_values(
+            &model
+                .values(&opts.overrides)
+                .map(|v| v.params)
+                .unwrap_or_default(),
+        );
+        let model_print = model_sim.as_ref().map(|s| s.print).unwrap_or(0.01);
+        let t0 = model_sim.as_ref().map(|s| s.start).unwrap_or(0.0);
+        let print_iv = set.print.filter(|&x| x > 0.0).unwrap_or(model_print);
+        let plot_iv = set.plot.filter(|&x| x > 0.0).unwrap_or(print_iv);
+        let base_iv = print_iv.min(plot_iv);
+        set_sim(&mut model, "print", base_iv).map_err(fail)?;
+
+        // Outputs: the printed and plotted groups' columns (the model's own list when none).
+        let mut wanted: Vec<u32> = set.print_groups.clone();
+        wanted.extend(
+            set.plot_groups
+                .iter()
+                .filter(|g| !set.print_groups.contains(g)),
+        );
+        let groups: Vec<&GroupSpec> = self
+            .layout
+            .groups
+            .iter()
+            .filter(|g| wanted.contains(&g.number))
+            .collect();
+        let mut cols: Vec<(u32, Col)> = Vec::new();
+        for g in &groups {
+            cols.extend(group_columns(g, &model).into_iter().map(|c| (g.number, c)));
+        }
+        if !cols.is_empty() {
+            let mut outputs = Vec::with_capacity(cols.len());
+            for (_, c) in &cols {
+                match model.parse_expr(&c.expr) {
+                    Ok(expr) => outputs.push(Output {
+                        name: c.name.clone(),
+                        expr,
+                        span: Default::default(),
+                    }),
+                    Err(diags) => {
+                        report_error(&format!(
+                            "{}:{}: column `{}` = `{}` is not an expression of the model",
+                            self.layout_path.display(),
+                            c.line,
+                            c.name,
+                            c.expr
+                        ));
+                        let color = std::io::stderr().is_terminal();
+                        eprint!("{}", ergon_syntax::render(&diags, &c.expr, &c.name, color));
+                        return Err(Exit(1));
+                    }
+                }
+            }
+            model.outputs = outputs;
+        }
+        let names: Vec<String> = model.outputs.iter().map(|o| o.name.clone()).collect();
+        let columns_of = |list: &[u32]| -> Vec<usize> {
+            if cols.is_empty() {
+                return (1..=names.len()).collect();
+            }
+            cols.iter()
+                .enumerate()
+                .filter(|(_, (g, _))| list.contains(g))
+                .map(|(i, _)| i + 1)
+                .collect()
+        };
+        let print_pick = Pick {
+            interval: print_iv,
+            columns: if set.print_groups.is_empty() && !cols.is_empty() {
+                Vec::new()
+            } else {
+                columns_of(&set.print_groups)
+            },
+        };
+        let plot_groups: Vec<&GroupSpec> = groups
+            .iter()
+            .copied()
+            .filter(|g| set.plot_groups.contains(&g.number) && !g.frames.is_empty())
+            .collect();
+
+        // The frequency response, when the layout asks for one and some case is sinusoidal.
+        let swept: Vec<String> = set.case_lists.iter().map(|l| l.param.clone()).collect();
+        let request = self.layout.response.as_ref().and_then(|r| {
+            let sine = set
+                .case_lists
+                .iter()
+                .find(|l| l.param == r.omega)
+                .is_some_and(|l| l.values.iter().any(|&w| w > 0.0));
+            sine.then(|| ResponseRequest {
+                response: r.response.clone(),
+                input: r.input.clone(),
+                omega: Omega::RadPerSec(r.omega.clone()),
+                periods: 1,
+            })
+        });
+        let plan = match &request {
+            Some(r) => match ergon_sweep::plan_response(&mut model, r) {
+                Ok(p) => Some(p),
+                Err(e) => {
+                    report_error(&format!(
+                        "{}: `response` line: {e}",
+                        self.layout_path.display()
+                    ));
+                    return Err(Exit(1));
+                }
+            },
+            None => None,
+        };
+        let backend = if self.args.interpret {
+            Backend::Interpreter
+        } else {
+            Backend::Jit
+        };
+        let compiled = ergon_engine::compile(model, backend).map_err(|e| input.engine_error(&e))?;
+        // A misspelt --set or parameter-file name is one error, not one per case.
+        if let Err(e) = compiled.model.values(&opts.overrides) {
+            return Err(input.engine_error(&ergon_engine::EngineError::Values(e)));
+        }
+        Ok(Prepared {
+            input,
+            compiled,
+            opts,
+            names,
+            cols,
+            print_pick,
+            plot_groups,
+            swept,
+            request,
+            plan,
+            t0,
+            base_iv,
+            plot_iv,
+        })
+    }
+
+    fn run(&self) -> Result<u8, Exit> {
+        let set = self.set;
+        let Prepared {
+            input,
+            compiled,
+            opts: base_opts,
+            names,
+            cols,
+            print_pick,
+            plot_groups,
+            swept,
+            request,
+            plan,
+            t0,
+            base_iv,
+            plot_iv,
+        } = self.prepare()?;
+        let mut cases: Vec<Case> = set
+            .cases()
+            .into_iter()
+            .enumerate()
+            .map(|(i, values)| Case {
+                number: i + 1,
+                values,
+            })
+            .collect();
+        if cases.is_empty() {
+            // A layout without case lists runs its data set once.
+            cases.push(Case {
+                number: 1,
+                values: Vec::new(),
+            });
+        }
+        if !cases[0].values.is_empty() {
+            ergon_sweep::check_names(&compiled, &cases, &base_opts)
+                .map_err(|e| self.sweep_error(&e))?;
+        }
+        ergon_sweep::create_dir(self.dir).map_err(|e| self.sweep_error(&e))?;
+
+        let title = if set.title.is_empty() {
+            input.title(&compiled)
+        } else {
+            set.title.clone()
+        };
+        let total = cases.len();
+        let bar = progress(total);
+        let write_errors = Mutex::new(Vec::<String>::new());
+        let messages = Mutex::new(BTreeMap::<usize, String>::new());
+        let listings = Mutex::new(BTreeMap::<usize, Table>::new());
+        let started = Instant::now();
+        let spec = SweepSpec {
+            compiled: &compiled,
+            cases: &cases,
+            base: &base_opts,
+            response: plan.as_ref(),
+            threads: self.args.jobs.unwrap_or(0),
+            keep_runs: false,
+        };
+        let reports = ergon_sweep::run_sweep(&spec, |report| {
+            let file = ergon_sweep::case_file_name(report.case.number, total);
+            let stem = file.trim_end_matches(".csv").to_string();
+            let who = describe(&report.case, &swept);
+            let mut errors = Vec::new();
+            let (rows, ended_early, failure_t) = match &report.run {
+                Some(run) => (
+                    run.rows.as_slice(),
+                    run.failure.is_some() || run.stopped.is_some(),
+                    run.failure.as_ref().map(|f| f.t),
+                ),
+                None => (&[][..], true, None),
+            };
+            let case_title = format!("{title}: {who}");
+            let printed = print_pick.table(&case_title, &names, rows, t0, base_iv, ended_early);
+            let incomplete = (report.status == Status::Failed).then_some(report.message.as_str());
+            if let Err(e) = ergon_sweep::write_case_csv(&self.dir.join(&file), &printed, incomplete)
+            {
+                errors.push(format!("cannot write `{file}`: {e}"));
+            }
+            // A case that failed before its first row has nothing to plot.
+            for g in plot_groups.iter().filter(|_| !rows.is_empty()) {
+                let path = self.dir.join(format!("{stem}_group{}.png", g.number));
+                if let Err(e) = plot_group(
+                    &path,
+                    g,
+                    &who,
+                    &names,
+                    rows,
+                    t0,
+                    base_iv,
+                    plot_iv,
+                    ended_early,
+                ) {
+                    errors.push(format!("cannot draw `{}`: {e}", path.display()));
+                }
+            }
+            let message = match report.status {
+                Status::Ok => None,
+                Status::Stopped => Some(report.message.clone()),
+                Status::Failed if is_mass_matrix_failure(&report.message) => {
+                    Some(format!("{MASS_MATRIX_MESSAGE} ({})", report.message))
+                }
+                Status::Failed => match failure_t {
+                    Some(t) => Some(format!("{} ({})", integration_message(t), report.message)),
+                    None => Some(format!("{}. ABORT AND GO TO NEXT CASE.", report.message)),
+                },
+            };
+            match (&message, report.status) {
+                (Some(m), _) => {
+                    // The report's words, then the engine's reason without its state dump.
+                    let shown = match m.split_once(" (") {
+                        Some((head, detail)) if report.status == Status::Failed => {
+                            let detail = detail.split(" (").next().unwrap_or(detail);
+                            format!("{head}\n  note: {}", detail.trim_end_matches(')'))
+                        }
+                        _ => m.clone(),
+                    };
+                    say(&bar, &format!("{who}: {shown}"));
+                    messages
+                        .lock()
+                        .unwrap_or_else(|p| p.into_inner())
+                        .insert(report.case.number, m.clone());
+                }
+                (None, Status::Ok) if !report.message.is_empty() => {
+                    say(&bar, &format!("warning: {who}: {}", report.message))
+                }
+                _ => {}
+            }
+            if !self.args.quiet && !printed.rows.is_empty() {
+                listings
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .insert(report.case.number, printed);
+            }
+            if !errors.is_empty() {
+                write_errors
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .extend(errors);
+            }
+            bar.inc(1);
+        })
+        .map_err(|e| self.sweep_error(&e))?;
+        bar.finish_and_clear();
+        let elapsed = started.elapsed();
+        let mut reports = reports;
+        let messages = messages.into_inner().unwrap_or_else(|p| p.into_inner());
+        for r in &mut reports {
+            if let Some(m) = messages.get(&r.case.number) {
+                r.message = m.clone();
+            }
+        }
+
+        if !self.args.quiet {
+            print_listings(
+                self.layout,
+                listings.into_inner().unwrap_or_else(|p| p.into_inner()),
+                &cols,
+            );
+        }
+        let mut code = 0u8;
+        for e in write_errors.into_inner().unwrap_or_else(|p| p.into_inner()) {
+            report_error(&e);
+            code = 1;
+        }
+        let visible = plan.as_ref().map_or(names.len(), |p| p.visible_columns - 1);
+        if let Err(e) = ergon_sweep::write_summary(
+            &self.dir.join("summary.csv"),
+            &swept,
+            &names[..visible],
+            &reports,
+        ) {
+            report_error(&e.to_string());
+            code = 1;
+        }
+        if let (Some(request), Some(omega)) = (
+            &request,
+            self.layout.response.as_ref().map(|r| r.omega.as_str()),
+        ) {
+            match ergon_sweep::write_frequency_response(
+                &self.dir.join("frequency_response.csv"),
+                &reports,
+            ) {
+                Ok(0) => eprintln!(
+                    "warning: no case has a frequency response; the Bode plot is not drawn"
+                ),
+                Ok(_) => {
+                    let fig = format!("{title}: {} / {}", request.response, request.input);
+                    if let Err(e) =
+                        ergon_sweep::plot_bode(&self.dir.join("bode.png"), &fig, omega, &reports)
+                    {
+                        report_error(&format!("cannot draw the Bode plot: {e}"));
+                        code = 1;
+                    }
+                }
+                Err(e) => {
+                    report_error(&e.to_string());
+                    code = 1;
+                }
+            }
+            if !self.args.quiet {
+                print_response(&reports);
+            }
+        }
+        let count = |s: Status| reports.iter().filter(|r| r.status == s).count();
+        let bad: Vec<String> = reports
+            .iter()
+            .filter(|r| r.status != Status::Ok)
+            .map(|r| r.case.number.to_string())
+            .collect();
+        let mut line = String::new();
+        if self.many {
+            line.push_str(&format!("data set {}: ", set.number));
+        }
+        line.push_str(&format!(
+            "{total} case{} in {:.2} s: {} ok, {} failed",
+            if total == 1 { "" } else { "s" },
+            elapsed.as_secs_f64(),
+            count(Status::Ok),
+            count(Status::Failed) + count(Status::Stopped),
+        ));
+        if !bad.is_empty() {
+            line.push_str(&format!(" (case {})", bad.join(", ")));
+        }
+        line.push_str(&format!("; files in `{}`", self.dir.display()));
+        eprintln!("{line}");
+        if !bad.is_empty() {
+            code = code.max(2);
+        }
+        Ok(code)
+    }
+}

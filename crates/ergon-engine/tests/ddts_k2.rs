@@ -1,0 +1,142 @@
+//! MODEL.md §12 K2: the open-loop ("locked valve") frequencies of the table on its fluid
+//! columns, from the exact linearization (`Compiled::linearize`, as `ergon linearize --set
+//! KG=0 --set FF=0`) at the INITIL point of §8; and the NULL_BIAS flag of §6: without the
+//! null trim the table settles by the valve's null shift Q0_eq/(KG·KF).
+
+mod ddts_common;
+
+use ddts_common::{column, compile_text, compile_with, param, set, source};
+use ergon_engine::Oscillation;
+
+/// §12 K2: the six table modes (Hz), ±0.5 %.
+const TABLE_HZ: [f64; 6] = [10.51, 10.52, 15.80, 20.39, 20.49, 22.09];
+
+#[test]
+fn locked_valve_frequencies_match_model_k2() {
+    let mut c = compile_text(&source());
+    // KG = 0 locks the valve (no flow whatever the error voltage); FF = 0 removes the
+    // Coulomb band, whose slope FF/V_bw would otherwise be a 5000 lb s/in damper.
+    let lin = c
+        .linearize(&set(&[("KG", 0.0), ("FF", 0.0)]), None)
+        .expect("the INITIL point and its linearization");
+    let mut osc: Vec<Oscillation> = lin.oscillations.clone();
+    osc.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+    for o in &osc {
+        eprintln!(
+            "  {:8.3} Hz  zeta {:.4}  (damped {:.3} Hz)",
+            o.natural_hz, o.damping_ratio, o.damped_hz
+        );
+    }
+    // The table modes: every oscillation between 5 and 30 Hz, exactly six of them.
+    let table: Vec<&Oscillation> = osc
+        .iter()
+        .filter(|o| o.natural_hz > 5.0 && o.natural_hz < 30.0)
+        .collect();
+    assert_eq!(table.len(), 6, "table modes: {table:?}");
+    for (o, want) in table.iter().zip(TABLE_HZ) {
+        let rel = o.natural_hz / want - 1.0;
+        eprintln!(
+            "table mode {:.3} Hz (MODEL.md {want}): {:+.3} %, zeta {:.4}",
+            o.natural_hz,
+            100.0 * rel,
+            o.damping_ratio
+        );
+        assert!(rel.abs() < 5e-3, "{} Hz vs {want} Hz", o.natural_hz);
+        // ζ ≈ 0.021–0.023 from BP, CP and KC.
+        assert!(
+            o.damping_ratio > 0.020 && o.damping_ratio < 0.024,
+            "zeta {}",
+            o.damping_ratio
+        );
+    }
+    // The bending modes: twelve between 30 and 60 Hz, 40.1–41.5 Hz (±0.5 %), ζ = 0.020.
+    let bending: Vec<&Oscillation> = osc
+        .iter()
+        .filter(|o| o.natural_hz > 30.0 && o.natural_hz < 60.0)
+        .collect();
+    assert_eq!(bending.len(), 12, "bending modes: {bending:?}");
+    let (lo, hi) = (bending[0].natural_hz, bending[11].natural_hz);
+    eprintln!("bending modes {lo:.3} .. {hi:.3} Hz (MODEL.md 40.1 .. 41.5)");
+    assert!(
+        (lo / 40.1 - 1.0).abs() < 5e-3,
+        "lowest bending mode {lo} Hz"
+    );
+    assert!(
+        (hi / 41.5 - 1.0).abs() < 5e-3,
+        "highest bending mode {hi} Hz"
+    );
+    for o in &bending {
+        assert!(
+            (o.damping_ratio - 0.020).abs() < 1e-3,
+            "bending zeta {}",
+            o.damping_ratio
+        );
+    }
+    // The point is §8's INITIL pose: the neutral pose at rest with the K1 pressures.
+    let p1 = lin.state[lin.state_names.iter().position(|n| n == "P1[1]").unwrap()];
+    assert!((p1 - 1203.81).abs() < 0.12, "P1[1] = {p1}");
+    // Every mode decays, except the slow drift of the pose on leaking locked columns:
+    // six real eigenvalues within 0.01 1/s of zero (the valve no longer holds the position;
+    // the geometric stiffness of the piston forces and gravity is all there is).
+    let drift: Vec<f64> = lin
+        .eigenvalues
+        .iter()
+        .filter(|e| e.1 == 0.0 && e.0 != 0.0 && e.0.abs() < 0.01)
+        .map(|e| e.0)
+        .collect();
+    eprintln!("slow pose drift eigenvalues (1/s): {drift:?}");
+    assert_eq!(drift.len(), 6);
+    for &(re, im) in &lin.eigenvalues {
+        assert!(
+            re < 0.0 || (im == 0.0 && re.abs() < 0.01),
+            "eigenvalue {re} + {im}i"
+        );
+    }
+}
+
+#[test]
+fn without_the_null_bias_the_table_settles_by_the_null_shift() {
+    // MODEL.md §6: e_null = Q0_eq/KG trims the valve null (NULL_BIAS, default on); without it
+    // the static length error is Q0_eq/(KG·KF). The run starts from INITIL's pressures and
+    // settles there.
+    let c = compile_with("output k2lerr = lc[1] - La[1], k2rise = X - X0");
+    let opts = set(&[("DLTAI", 0.0), ("NULL_BIAS", 0.0)]);
+    let (values, _, method, settings) = c.prepare(&opts).expect("prepares");
+    let q0eq = param(&c, &values, "Q0eq[1]");
+    let enull = param(&c, &values, "enull[1]");
+    let want = q0eq / (param(&c, &values, "KG[1]") * param(&c, &values, "KF[1]"));
+    eprintln!(
+        "Q0eq = {q0eq:.5} in^3/s, e_null = {enull}, expected length error {:.4} mil",
+        1e3 * want
+    );
+    assert!((q0eq + 1.4548).abs() < 1e-3, "Q0eq = {q0eq}");
+    assert_eq!(enull, 0.0);
+    // The common-mode pressure relaxes through the leakage in about 0.5 s.
+    let settings = ergon_solve::Settings {
+        t1: 4.0,
+        print_interval: 0.1,
+        ..settings
+    };
+    let run = c.run_with(&values, &settings, method);
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    let at = |k: usize, n: &str| run.rows[k][column(&run.columns, n)];
+    let last = run.rows.len() - 1;
+    let err = at(last, "k2lerr");
+    eprintln!(
+        "NULL_BIAS = 0: length error {:.4} mil at t = {} (MODEL.md §12 K1 prints -3.637 mil), c.g. rise {:.4} mil",
+        1e3 * err,
+        run.rows[last][0],
+        1e3 * at(last, "k2rise")
+    );
+    assert!(at(0, "k2lerr").abs() < 1e-12);
+    assert!((err - want).abs() < 1e-3 * want.abs(), "{err} vs {want}");
+    // Settled: the error no longer moves over the last 0.5 s.
+    for k in [10, 20, 30] {
+        eprintln!("  t = {}: {:.5} mil", run.rows[k][0], 1e3 * at(k, "k2lerr"));
+    }
+    let before = at(last - 5, "k2lerr");
+    assert!(
+        (err - before).abs() < 1e-5 * want.abs(),
+        "{before} -> {err}"
+    );
+}

@@ -1,0 +1,261 @@
+//! Names in expressions: parameters, coordinates and their derivatives, definitions, states,
+//! loop variables, energies, and the time derivative of what they stand for.
+
+use super::*;
+
+impl Elaborator<'_> {
+    pub(super) fn name_value(
+        &mut self,
+        name: &str,
+        primes: u8,
+        span: Span,
+        ctx: Ctx,
+    ) -> Option<Val> {
+        if let Some(e) = self.energy_ref(name, span, ctx) {
+            let e = e?;
+            return self.time_derivative(e, primes, name, span).map(Val::scalar);
+        }
+        let Some(&(binding, _)) = self.scope.get(name) else {
+            if ctx == Ctx::Constant && self.declared_coords.contains_key(name) {
+                self.error(
+                    span,
+                    format!("`{name}` is a coordinate, but a constant is needed here"),
+                    "not a constant",
+                )
+                .help = Some("parameter values may use only numbers and earlier parameters".into());
+                return None;
+            }
+            if ctx == Ctx::Constant && self.declared_lets.contains_key(name) {
+                let what = if self.declared_inputs.contains(name) {
+                    "an input"
+                } else {
+                    "a definition"
+                };
+                self.error(
+                    span,
+                    format!("`{name}` is {what}, but a constant is needed here"),
+                    "not a constant",
+                )
+                .help = Some("initial values, parameter values and settings may use only numbers and parameters".into());
+                return None;
+            }
+            if let Some(def) = self.declared_lets.get(name).copied() {
+                let (line, _) = ergon_syntax::line_col(self.source, def.start);
+                self.error(
+                    span,
+                    format!("`{name}` is used before its definition"),
+                    "not defined yet",
+                )
+                .secondary
+                .push(label(def, format!("defined later, on line {line}")));
+                return None;
+            }
+            let candidates: Vec<String> = self.scope.keys().cloned().collect();
+            let hint = suggest(name, candidates.iter().map(|s| s.as_str())).map(|s| s.to_string());
+            let d = self.error(span, format!("unknown name `{name}`"), "not defined");
+            d.help = Some(match hint {
+                Some(s) => format!("did you mean `{s}`?"),
+                None if ctx == Ctx::Constant => format!("declare it with `param {name} = VALUE`"),
+                None => format!("declare it with `param {name} = VALUE`, `coord {name} = VALUE` or `let {name} = EXPR`"),
+            });
+            return None;
+        };
+        if let Binding::Family(f) = binding {
+            return self.family_value(f, &[], primes, span, ctx);
+        }
+        self.bound(binding, name, primes, span, ctx)
+            .map(Val::scalar)
+    }
+
+    /// The value of a scalar binding with `primes` time derivatives.
+    pub(super) fn bound(
+        &mut self,
+        binding: Binding,
+        name: &str,
+        primes: u8,
+        span: Span,
+        ctx: Ctx,
+    ) -> Option<ExprId> {
+        if ctx == Ctx::Constant {
+            let what = match binding {
+                Binding::Coord(_) => Some("a coordinate"),
+                Binding::State(_) => Some("a state"),
+                Binding::Let(_) => Some("a definition"),
+                Binding::Input(_) => Some("an input"),
+                Binding::Time => Some("time"),
+                _ => None,
+            };
+            if let Some(what) = what {
+                self.error(span, format!("`{name}` is {what}, but a constant is needed here"), "not a constant")
+                    .help = Some("initial values, parameter values and settings may use only numbers and parameters".into());
+                return None;
+            }
+        }
+        let base = match binding {
+            Binding::Param(i) => {
+                if primes > 0 {
+                    self.error(
+                        span,
+                        format!("`{name}` is a parameter: it has no time derivative"),
+                        "a constant",
+                    );
+                    return None;
+                }
+                return Some(self.params[i].symbol);
+            }
+            Binding::Pi => {
+                if primes > 0 {
+                    self.error(
+                        span,
+                        "`pi` is a constant: it has no time derivative",
+                        "a constant",
+                    );
+                    return None;
+                }
+                return Some(self.pool.num(std::f64::consts::PI));
+            }
+            Binding::Time => {
+                if primes > 0 {
+                    self.error(span, "the time derivative of `t` is 1; write 1", "here");
+                    return None;
+                }
+                return Some(self.time);
+            }
+            Binding::Coord(i) => {
+                let c = &self.coords[i];
+                return match primes {
+                    0 => Some(c.q),
+                    1 => Some(c.qd),
+                    2 => Some(c.qdd),
+                    _ => {
+                        self.error(span, format!("`{name}` with {primes} primes: only `{name}'` and `{name}''` exist"), "too many primes");
+                        None
+                    }
+                };
+            }
+            Binding::State(i) => {
+                let s = &self.states[i];
+                return match primes {
+                    0 => Some(s.symbol),
+                    1 => Some(s.deriv),
+                    _ => {
+                        self.error(
+                            span,
+                            format!(
+                                "`{name}` is a state: it has only a first derivative `{name}'`"
+                            ),
+                            "too many primes",
+                        );
+                        None
+                    }
+                };
+            }
+            Binding::Let(i) => self.lets[i].1,
+            Binding::Input(i) => {
+                let input = &self.inputs[i];
+                if self.opts.symbolic_inputs && primes == 0 {
+                    return Some(input.symbol);
+                }
+                input.value
+            }
+            Binding::Index(v) => {
+                if primes > 0 {
+                    self.error(
+                        span,
+                        format!("`{name}` is a loop variable: it has no time derivative"),
+                        "an integer",
+                    );
+                    return None;
+                }
+                return Some(self.pool.int(v));
+            }
+            Binding::Family(_) => {
+                self.error(span, format!("`{name}` is a family"), "needs an index");
+                return None;
+            }
+            Binding::Failed => return None,
+        };
+        self.time_derivative(base, primes, name, span)
+    }
+
+    /// `T`, `V`, `D`, `L`, `P` in an expression: `None` if `name` is not an energy name;
+    /// `Some(None)` after an error.
+    pub(super) fn energy_ref(
+        &mut self,
+        name: &str,
+        span: Span,
+        ctx: Ctx,
+    ) -> Option<Option<ExprId>> {
+        if !matches!(name, "T" | "V" | "D" | "L" | "P") {
+            return None;
+        }
+        if ctx != Ctx::Output {
+            self.error(
+                span,
+                format!("`{name}` may be used only in the output list"),
+                "an energy",
+            )
+            .help = Some(
+                "energies are defined by their own statements; use a `let` to share terms".into(),
+            );
+            return Some(None);
+        }
+        let e = &self.energies;
+        let found = match name {
+            "T" => e.kinetic,
+            "V" => e.potential,
+            "D" => e.dissipation,
+            "P" => e.power,
+            _ => e.lagrangian.or_else(|| {
+                e.kinetic.map(|t| match e.potential {
+                    Some(v) => self.pool.sub(t, v),
+                    None => t,
+                })
+            }),
+        };
+        if found.is_none() {
+            self.error(
+                span,
+                format!("`{name}` is used but no `{name} = ...` statement gives it"),
+                "not given",
+            );
+        }
+        Some(found)
+    }
+
+    pub(super) fn time_derivative(
+        &mut self,
+        mut e: ExprId,
+        primes: u8,
+        name: &str,
+        span: Span,
+    ) -> Option<ExprId> {
+        if primes > 2 {
+            self.error(
+                span,
+                format!("`{name}` with {primes} primes: at most two are allowed"),
+                "too many primes",
+            );
+            return None;
+        }
+        for k in 0..primes {
+            if k > 0 {
+                if let Some(s) = self.state_derivative_in(e) {
+                    self.error(
+                        span,
+                        format!("`{name}` with {primes} primes would need the derivative of `{s}'`"),
+                        "a second derivative through a state",
+                    )
+                    .help = Some("states have only a first derivative; name the expression with a `let` and write it out".into());
+                    return None;
+                }
+            }
+            let dt = self
+                .dt
+                .as_mut()
+                .expect("time derivative is set before definitions");
+            e = dt.apply(&mut self.pool, e);
+        }
+        Some(e)
+    }
+}
