@@ -5,8 +5,8 @@ use nalgebra::{DMatrix, DVector, Dyn, LU};
 /// Below this reciprocal condition number the solution is refused as meaningless.
 pub const RCOND_MIN: f64 = 1e-13;
 
-/// On the Cholesky path, Hager's estimator runs only when the pivot screen
-/// (min Lᵢᵢ / max Lᵢᵢ)², an upper bound of the 2-norm rcond, falls below this. The
+/// On the factored (SPD) path, Hager's estimator runs only when the pivot screen
+/// min Dᵢ / max Dᵢ of `M = UᵀDU`, an upper bound of the 2-norm rcond, falls below this. The
 /// estimator costs about a dozen triangular solve pairs, several times the factorization,
 /// and is paid at every right-hand-side evaluation; a well-conditioned mass matrix passes
 /// the screen at the cost of n comparisons. Near-singular mass matrices of mechanical
@@ -30,7 +30,7 @@ pub enum LinearError {
     },
 }
 
-/// The factorization of the last matrix: our packed Cholesky (the common, SPD case) or
+/// The factorization of the last matrix: our packed `UᵀDU` (the common, SPD case) or
 /// nalgebra's LU with partial pivoting.
 enum Factor {
     Chol,
@@ -39,10 +39,10 @@ enum Factor {
 
 /// A preallocated solver for one dimension n. On the SPD path a solve allocates nothing.
 ///
-/// The Cholesky factorization is written here, on the packed upper triangle the compiled
+/// The (square-root-free Cholesky) factorization is written here, on the packed upper triangle the compiled
 /// code produces, because nalgebra's dynamically sized Cholesky spends most of its time on
 /// bookkeeping at the sizes of mass matrices (it took 0.6 µs for a 10×10 matrix), and the
-/// solve runs at every right-hand-side evaluation. It factors `M = UᵀU` in the packed layout
+/// solve runs at every right-hand-side evaluation. It factors `M = UᵀDU` in the packed layout
 /// itself, by rows (outer products), so every inner loop runs over contiguous memory and the
 /// divisions are one reciprocal per pivot. A matrix that is not positive definite falls back
 /// to nalgebra's LU with partial pivoting, which allocates.
@@ -53,9 +53,9 @@ enum Factor {
 /// rcond, by at most a small factor in practice.
 pub struct MassSolver {
     n: usize,
-    /// The Cholesky factor U of M = UᵀU, packed like M (row i holds U[i][i..n]).
+    /// The factor U of M = UᵀDU, packed like M (row i holds D[i], then U[i][i+1..n]).
     u: Vec<f64>,
-    /// 1 / U[i][i].
+    /// 1 / D[i].
     inv_diag: Vec<f64>,
     x: Vec<f64>,
     z: Vec<f64>,
@@ -109,7 +109,7 @@ impl MassSolver {
         if !all_finite(m_upper) || !all_finite(f) {
             return Err(LinearError::Singular);
         }
-        let factor = if cholesky_packed(m_upper, n, &mut self.u, &mut self.inv_diag) {
+        let factor = if factor_packed(m_upper, n, &mut self.u, &mut self.inv_diag) {
             Factor::Chol
         } else {
             let mut m = DMatrix::zeros(n, n);
@@ -134,7 +134,7 @@ impl MassSolver {
     fn apply(&self, factor: &Factor, b: &mut [f64]) -> bool {
         match factor {
             Factor::Chol => {
-                cholesky_solve(&self.u, &self.inv_diag, self.n, b);
+                factor_solve(&self.u, &self.inv_diag, self.n, b);
                 true
             }
             Factor::Lu(lu) => {
@@ -154,14 +154,14 @@ impl MassSolver {
     ) -> Result<(), LinearError> {
         let screened = match factor {
             Factor::Chol => {
-                // The pivots are U[i][i] = 1 / inv_diag[i]: the ratio is the same.
+                // The pivots are D[i] = 1 / inv_diag[i]: the ratio is the same.
                 let (lo, hi) = self
                     .inv_diag
                     .iter()
                     .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &r| {
                         (lo.min(r), hi.max(r))
                     });
-                let screen = (lo / hi).powi(2);
+                let screen = lo / hi;
                 (screen >= SCREEN_RCOND).then_some(screen)
             }
             Factor::Lu(_) => None,
@@ -261,13 +261,72 @@ fn all_finite(v: &[f64]) -> bool {
     v.iter().fold(true, |ok, x| ok & x.is_finite())
 }
 
-/// Cholesky `M = UᵀU` of the packed upper triangle into `u` (the same packed layout) and the
+/// The factorization `M = UᵀDU` (U unit upper triangular, D diagonal) of the packed upper
+/// triangle into `u` (the same packed layout; its diagonal holds the pivots D) and the
 /// pivots' reciprocals into `inv_diag`. False when M is not (numerically) positive definite.
 ///
-/// Row k of U is row k of what is left of M, scaled by 1/√pivot; what is left is then updated
-/// by the outer product of that row with itself: `W[i][j] -= U[k][i]·U[k][j]` for
-/// `k < i <= j`, one contiguous `axpy` per row i.
-fn cholesky_packed(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64]) -> bool {
+/// Row k of what is left of M is the pivot d and the row r; the rest is updated by the outer
+/// product `W[i][j] -= (r_i/d)·r_j` for `k < i <= j`, one contiguous `axpy` per row i, and
+/// row k of U is r/d. Unlike `UᵀU` with U's diagonal √d, no square root lies on the chain
+/// of dependent pivots (one division each), which is most of the latency at these sizes.
+/// The sizes of mechanical models get a copy compiled for their fixed n, whose loops the
+/// compiler unrolls.
+fn factor_packed(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64]) -> bool {
+    macro_rules! fixed {
+        ($($k:literal)*) => {
+            match n {
+                $($k => ldl_packed::<$k>(m_upper, u, inv_diag),)*
+                _ => ldl_packed_dyn(m_upper, n, u, inv_diag),
+            }
+        };
+    }
+    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20)
+}
+
+/// [`ldl_packed_dyn`] for a fixed n, on a square array: every index is then provably in
+/// bounds and every loop bound a constant, so the compiler drops the checks and unrolls.
+fn ldl_packed<const N: usize>(m_upper: &[f64], u: &mut [f64], inv_diag: &mut [f64]) -> bool {
+    let (Some(m_upper), Some(u), Some(inv_diag)) = (
+        m_upper.get(..N * (N + 1) / 2),
+        u.get_mut(..N * (N + 1) / 2),
+        inv_diag.get_mut(..N),
+    ) else {
+        return false;
+    };
+    let mut w = [[0.0_f64; N]; N];
+    let mut at = 0;
+    for (i, wi) in w.iter_mut().enumerate() {
+        wi[i..].copy_from_slice(&m_upper[at..at + N - i]);
+        at += N - i;
+    }
+    for k in 0..N {
+        let d = w[k][k];
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let r = 1.0 / d;
+        inv_diag[k] = r;
+        let row = w[k];
+        for i in k + 1..N {
+            let a = row[i] * r;
+            for j in i..N {
+                w[i][j] -= a * row[j];
+            }
+        }
+        for j in k + 1..N {
+            w[k][j] = row[j] * r;
+        }
+    }
+    let mut at = 0;
+    for (i, wi) in w.iter().enumerate() {
+        u[at..at + N - i].copy_from_slice(&wi[i..]);
+        at += N - i;
+    }
+    true
+}
+
+#[inline(always)]
+fn ldl_packed_dyn(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64]) -> bool {
     u.copy_from_slice(m_upper);
     let mut start = 0;
     for (k, inv) in inv_diag.iter_mut().enumerate().take(n) {
@@ -278,18 +337,13 @@ fn cholesky_packed(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64
         if d <= 0.0 || !d.is_finite() {
             return false;
         }
-        let p = d.sqrt();
-        let r = 1.0 / p;
+        let r = 1.0 / d;
         *inv = r;
-        row[0] = p;
-        for v in &mut row[1..] {
-            *v *= r;
-        }
         // Rows k+1.. of the remainder, each starting at its diagonal. Index loops over
         // equal-length slices: fewer instructions than iterator adaptors at these lengths.
         let mut at = 0;
         for i in 1..len {
-            let a = row[i];
+            let a = row[i] * r;
             let m = len - i;
             let (target, src) = (&mut rest[at..at + m], &row[i..i + m]);
             for j in 0..m {
@@ -297,27 +351,46 @@ fn cholesky_packed(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64
             }
             at += m;
         }
+        for v in &mut row[1..] {
+            *v *= r;
+        }
         start += len;
     }
     true
 }
 
-/// Solves `UᵀU x = b` in place (`u` packed by rows, as [`cholesky_packed`] leaves it).
-fn cholesky_solve(u: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
-    // Uᵀ y = b, by columns of Uᵀ (rows of U): contiguous.
+/// Solves `UᵀDU x = b` in place (`u` packed by rows, as [`factor_packed`] leaves it).
+fn factor_solve(u: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
+    macro_rules! fixed {
+        ($($k:literal)*) => {
+            match n {
+                $($k => ldl_solve::<$k>(u, inv_diag, b),)*
+                _ => ldl_solve_dyn(u, inv_diag, n, b),
+            }
+        };
+    }
+    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20)
+}
+
+fn ldl_solve<const N: usize>(u: &[f64], inv_diag: &[f64], b: &mut [f64]) {
+    ldl_solve_dyn(u, inv_diag, N, b)
+}
+
+#[inline(always)]
+fn ldl_solve_dyn(u: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
+    // Uᵀ z = b, by columns of Uᵀ (rows of U): contiguous.
     let mut start = 0;
     for k in 0..n {
         let len = n - k;
         let row = &u[start..start + len];
-        let y = b[k] * inv_diag[k];
-        b[k] = y;
+        let z = b[k];
         let (tail, urow) = (&mut b[k + 1..n], &row[1..len]);
         for j in 0..len - 1 {
-            tail[j] -= urow[j] * y;
+            tail[j] -= urow[j] * z;
         }
         start += len;
     }
-    // U x = y, by rows of U: contiguous dot products.
+    // D w = z, then U x = w, by rows of U: contiguous dot products.
     for k in (0..n).rev() {
         let len = n - k;
         start -= len;
@@ -327,7 +400,7 @@ fn cholesky_solve(u: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
         for j in 0..len - 1 {
             dot += urow[j] * tail[j];
         }
-        b[k] = (b[k] - dot) * inv_diag[k];
+        b[k] = b[k] * inv_diag[k] - dot;
     }
 }
 

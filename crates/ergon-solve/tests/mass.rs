@@ -46,7 +46,8 @@ fn assert_close(x: &[f64], want: &[f64], tol: f64) {
 #[test]
 fn random_spd_matches_nalgebra() {
     let mut rng = Lcg(7);
-    for n in [1, 2, 3, 6, 12, 24] {
+    // Every size with its own compiled copy (1..=20), and the general path beyond.
+    for n in (1..=22).chain([24, 31]) {
         let b = DMatrix::from_fn(n, n, |_, _| rng.next());
         let m = &b * b.transpose() + DMatrix::identity(n, n) * 0.5;
         let mut solver = MassSolver::new(n);
