@@ -8,7 +8,7 @@ use std::path::Path;
 
 use ergon_cards::{GroupSpec, Layout};
 use ergon_output::{NumberFormat, Panel, PlotOptions, Table};
-use ergon_sweep::{Case, CaseReport};
+use ergon_sweep::Case;
 
 /// One column of the outputs of a card run.
 pub struct Col {
@@ -116,37 +116,6 @@ pub fn print_listings(layout: &Layout, listings: BTreeMap<usize, Table>, cols: &
         }
     }
     let _ = out.flush();
-}
-
-pub fn print_response(reports: &[CaseReport]) {
-    let fitted: Vec<_> = reports
-        .iter()
-        .filter_map(|r| match &r.response {
-            Some(Ok(p)) => Some((r.case.number, p)),
-            _ => None,
-        })
-        .collect();
-    if fitted.is_empty() {
-        return;
-    }
-    // Write errors (a closed pipe) are ignored: the files hold the same numbers.
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    let _ = writeln!(
-        out,
-        "{:>6} {:>14} {:>14} {:>16} {:>10}",
-        "case", "omega_rad_s", "freq_hz", "amplitude_ratio", "phase_deg"
-    );
-    for (n, p) in fitted {
-        let _ = writeln!(
-            out,
-            "{n:>6} {:>14.6e} {:>14.6e} {:>16.6e} {:>10.3}",
-            p.omega,
-            p.freq_hz(),
-            p.amplitude_ratio,
-            p.phase_deg
-        );
-    }
 }
 
 /// One plot group of a case: one panel per frame (three curves at most), stacked, at the

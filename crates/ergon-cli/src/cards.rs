@@ -19,11 +19,12 @@ use ergon_model::{Model, Output};
 use ergon_output::Table;
 use ergon_sweep::{Case, Omega, ResponseRequest, Status, SweepError, SweepSpec};
 
-use crate::card_output::{describe, plot_group, print_listings, print_response, Col, Pick};
+use crate::card_output::{describe, plot_group, print_listings, Col, Pick};
 use crate::input;
 use crate::params::{read_text, render_at, set_sim};
 use crate::progress::{progress, say};
 use crate::run::run_options;
+use crate::sweep::print_response;
 use crate::{report_error, Exit, RunArgs};
 
 /// The report's message for a case whose mass matrix could not be solved.

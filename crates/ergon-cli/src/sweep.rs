@@ -358,6 +358,11 @@ fn write_response(
         }
         Err(e) => file_error(e.to_string()),
     }
+    print_response(reports);
+}
+
+/// The fitted cases' table on stdout (`ergon sweep` and `ergon run --cards`).
+pub fn print_response(reports: &[CaseReport]) {
     let fitted: Vec<_> = reports
         .iter()
         .filter_map(|r| match &r.response {
