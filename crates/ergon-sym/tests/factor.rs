@@ -2,7 +2,10 @@
 //! numbers (rewritten against original at random points), and the operation counts on the
 //! n-link pendulum's mass matrix.
 
-use ergon_sym::{ExprId, Func, Node, Pool, TimeDerivative};
+mod common;
+
+use common::{nlink, NLink};
+use ergon_sym::{ExprId, Func, Node, Pool};
 
 /// A small recursive-descent reader of the printed syntax (`+ - * / ^`, parentheses,
 /// numbers, names with primes, one- and two-argument functions), so that the rule table can
@@ -194,40 +197,15 @@ impl Lcg {
 /// The n-link pendulum's mass matrix and the gradient of its kinetic energy (velocity
 /// terms), as Lagrange's method derives them.
 fn pendulum(p: &mut Pool, n: usize) -> (Vec<ExprId>, Vec<ExprId>) {
-    let t = p.symbol("t");
-    let m = p.symbol("m");
-    let l = p.symbol("l");
-    let q: Vec<_> = (1..=n).map(|i| p.symbol(&format!("q{i}"))).collect();
-    let qd: Vec<_> = (1..=n).map(|i| p.symbol(&format!("q{i}'"))).collect();
-    let qdd: Vec<_> = (1..=n).map(|i| p.symbol(&format!("q{i}''"))).collect();
-    let map = q
-        .iter()
-        .zip(&qd)
-        .chain(qd.iter().zip(&qdd))
-        .map(|(&a, &b)| (a, b));
-    let mut dt = TimeDerivative::new(t, map);
-    let half = p.rational(1, 2);
-    let (mut x, mut y) = (p.zero(), p.zero());
-    let mut terms = Vec::new();
-    for &qk in &q {
-        let (s, c) = (p.sin(qk), p.cos(qk));
-        let (ls, lc) = (p.mul(l, s), p.mul(l, c));
-        x = p.add(x, ls);
-        y = p.sub(y, lc);
-        let (vx, vy) = (dt.apply(p, x), dt.apply(p, y));
-        let (vx2, vy2) = (p.powi(vx, 2), p.powi(vy, 2));
-        let v2 = p.add(vx2, vy2);
-        terms.push(p.product(&[half, m, v2]));
-    }
-    let kin = p.sum(&terms);
+    let NLink { q, qd, kinetic, .. } = nlink(p, n);
     let mut mass = Vec::new();
     let mut grad = Vec::new();
     for i in 0..n {
-        let g = p.diff(kin, qd[i]);
+        let g = p.diff(kinetic, qd[i]);
         for &v in &qd[i..] {
             mass.push(p.diff(g, v));
         }
-        grad.push(p.diff(kin, q[i]));
+        grad.push(p.diff(kinetic, q[i]));
     }
     (mass, grad)
 }

@@ -3,7 +3,10 @@
 
 use std::time::Instant;
 
-use ergon_sym::{ExprId, Pool, TimeDerivative};
+mod common;
+
+use common::{nlink, NLink};
+use ergon_sym::{ExprId, Pool};
 
 struct Pendulum {
     pool: Pool,
@@ -16,35 +19,14 @@ struct Pendulum {
 
 fn build(n: usize) -> Pendulum {
     let mut p = Pool::new();
-    let t = p.symbol("t");
-    let m = p.symbol("m");
-    let l = p.symbol("l");
-    let q: Vec<_> = (1..=n).map(|i| p.symbol(&format!("q{i}"))).collect();
-    let qd: Vec<_> = (1..=n).map(|i| p.symbol(&format!("q{i}'"))).collect();
-    let qdd: Vec<_> = (1..=n).map(|i| p.symbol(&format!("q{i}''"))).collect();
-    let map = q
-        .iter()
-        .zip(&qd)
-        .chain(qd.iter().zip(&qdd))
-        .map(|(&a, &b)| (a, b));
-    let mut dt = TimeDerivative::new(t, map);
-    let half = p.rational(1, 2);
-    let (mut x, mut y) = (p.zero(), p.zero());
-    let mut terms = Vec::new();
-    for &qk in &q {
-        let s = p.sin(qk);
-        let c = p.cos(qk);
-        let ls = p.mul(l, s);
-        let lc = p.mul(l, c);
-        x = p.add(x, ls);
-        y = p.sub(y, lc);
-        let (vx, vy) = (dt.apply(&mut p, x), dt.apply(&mut p, y));
-        let (vx2, vy2) = (p.powi(vx, 2), p.powi(vy, 2));
-        let v2 = p.add(vx2, vy2);
-        terms.push(p.product(&[half, m, v2]));
-    }
-    let kin = p.sum(&terms);
-    let grad: Vec<_> = qd.iter().map(|&v| p.diff(kin, v)).collect();
+    let NLink {
+        m,
+        l,
+        q,
+        qd,
+        kinetic,
+    } = nlink(&mut p, n);
+    let grad: Vec<_> = qd.iter().map(|&v| p.diff(kinetic, v)).collect();
     let mass = grad
         .iter()
         .map(|&g| qd.iter().map(|&v| p.diff(g, v)).collect())
