@@ -47,20 +47,7 @@ impl Elaborator<'_> {
             }
         };
         if args.len() != arity {
-            let want = if arity == 1 {
-                "1 argument".to_string()
-            } else {
-                format!("{arity} arguments")
-            };
-            self.error(
-                span,
-                format!(
-                    "`{name}` takes {want}, but {} {} given",
-                    args.len(),
-                    if args.len() == 1 { "was" } else { "were" }
-                ),
-                format!("expected {want}"),
-            );
+            self.arity_error(name, Some(arity), args.len(), span);
             return Some(None);
         }
         Some(self.builtin_call(name, args, span, ctx))

@@ -266,20 +266,7 @@ impl Elaborator<'_> {
             None => !args.is_empty(),
         };
         if !ok {
-            let want = match f.arity() {
-                Some(1) => "1 argument".to_string(),
-                Some(n) => format!("{n} arguments"),
-                None => "at least 1 argument".to_string(),
-            };
-            self.error(
-                span,
-                format!(
-                    "`{name}` takes {want}, but {} {} given",
-                    args.len(),
-                    if args.len() == 1 { "was" } else { "were" }
-                ),
-                format!("expected {want}"),
-            );
+            self.arity_error(name, f.arity(), args.len(), span);
             return None;
         }
         let mut lowered = Vec::with_capacity(args.len());
@@ -300,5 +287,26 @@ impl Elaborator<'_> {
                 None
             }
         }
+    }
+
+    /// ``name` takes 2 arguments, but 1 was given`; `arity` None means "at least 1".
+    pub(super) fn arity_error(
+        &mut self,
+        name: &str,
+        arity: Option<usize>,
+        given: usize,
+        span: Span,
+    ) {
+        let want = match arity {
+            Some(1) => "1 argument".to_string(),
+            Some(n) => format!("{n} arguments"),
+            None => "at least 1 argument".to_string(),
+        };
+        let verb = if given == 1 { "was" } else { "were" };
+        self.error(
+            span,
+            format!("`{name}` takes {want}, but {given} {verb} given"),
+            format!("expected {want}"),
+        );
     }
 }
