@@ -324,6 +324,20 @@ impl<'a> Plan<'a> {
         }
     }
 
+    /// Whether the switch is located on the step's continuous extension: a tableau with
+    /// dense weights, which need the FSAL last stage (as `RkEngine::has_dense`).
+    pub fn dense(&self) -> bool {
+        self.tableau.dense.is_some() && self.tableau.fsal
+    }
+
+    /// The dense-output weights d_j, or zeros for a method without them.
+    pub fn d_full(&self) -> Vec<f64> {
+        match self.tableau.dense {
+            Some(d) if self.dense() => d.to_vec(),
+            _ => vec![0.0; self.tableau.stages()],
+        }
+    }
+
     /// Human-readable description of the method and settings, for the header comment.
     pub fn settings_lines(&self) -> Vec<String> {
         let s = &self.settings;

@@ -278,12 +278,18 @@ fn constants(p: &Plan) -> Vec<Item> {
                 Value::Reals(p.e_full(), "NST"),
                 Some("error = h * sum e_j k_j"),
             ),
+            def(
+                "TAB_D",
+                Value::Reals(p.d_full(), "NST"),
+                Some("dense output weights d_j (DENSE)"),
+            ),
         ]
         .map(one),
     );
     v.push(Item::Group {
         members: vec![
             def("FSAL", Value::Bool(tab.fsal), None),
+            def("DENSE", Value::Bool(p.dense()), None),
             def(
                 "ERR_ORDER",
                 Value::Int(tab.error_order.into(), Int::U32),

@@ -12,6 +12,7 @@
 //! belong to the `ergon` binary.
 
 mod events;
+mod guards;
 mod init;
 mod jacobian;
 mod linearize;

@@ -12,6 +12,7 @@ use ergon_tape::{Evaluate, Interpreter, JitFunction, Program};
 use std::sync::Arc;
 
 use crate::events::EventCode;
+use crate::guards::GuardCode;
 use crate::init::InitCode;
 use crate::jacobian::{JacobianSource, Recipe};
 use crate::lower::{lower, Disc, DiscKey, DiscKind, UnboundSymbol};
@@ -181,6 +182,7 @@ pub struct Compiled {
     /// For each dynamics disc, the coordinate whose velocity it is the sign of, if any.
     velocity_signs: Vec<Option<usize>>,
     init: InitCode,
+    guards: GuardCode,
 }
 
 /// The energies, forces and state derivatives with the inputs as symbols, kept for the input
@@ -390,6 +392,14 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
     let events = EventCode::compile(&model, backend)
         .map_err(EngineError::Compile)?
         .map(Arc::new);
+    let guards = GuardCode::build(
+        &lowered.program,
+        n * (n + 1) / 2 + n,
+        &rates.program,
+        model.states.len(),
+        1 + 2 * n..1 + 3 * n,
+        backend,
+    )?;
     let mut keys = lowered.keys.clone();
     keys.extend_from_slice(&rates.keys);
     let recipe = Recipe {
@@ -418,6 +428,7 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         symbolic,
         init,
         events,
+        guards,
         velocity_signs,
     })
 }
@@ -550,6 +561,7 @@ impl Compiled {
         )
         .with_events(self.events.clone())
         .with_stiction(&self.velocity_signs)
+        .with_guards(&self.guards)
     }
 
     /// The values and settings of a run, checked.

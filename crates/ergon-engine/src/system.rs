@@ -8,6 +8,7 @@ use ergon_solve::{Flow, LinearError, MassSolver, OdeSystem, SystemError};
 use ergon_tape::Evaluate;
 
 use crate::events::{EventCode, EventPart};
+use crate::guards::GuardCode;
 use crate::jacobian::{JacobianCode, JacobianSource};
 use crate::lower::Disc;
 
@@ -55,6 +56,9 @@ pub struct MechSystem {
     events: Option<EventPart>,
     /// Sticking of friction on velocities.
     stiction: Stiction,
+    /// The dynamics program cut down to its guards, and its outputs.
+    guard_eval: Option<Box<dyn Evaluate>>,
+    guard_out: Vec<f64>,
 }
 
 struct RatePart {
@@ -65,6 +69,9 @@ struct RatePart {
     outputs: Vec<f64>,
     discs: Vec<Disc>,
     mode_base: usize,
+    /// The rates program cut down to its guards (when they do not read `q''`).
+    guard_eval: Option<Box<dyn Evaluate>>,
+    guard_out: Vec<f64>,
 }
 
 /// Buffers of the Jacobian evaluation.
@@ -115,6 +122,8 @@ impl MechSystem {
                 inputs,
                 discs: r.discs,
                 mode_base,
+                guard_eval: None,
+                guard_out: Vec::new(),
             }
         });
         MechSystem {
@@ -137,7 +146,22 @@ impl MechSystem {
             solved: false,
             events: None,
             stiction: Stiction::default(),
+            guard_eval: None,
+            guard_out: Vec::new(),
         }
+    }
+
+    /// Evaluates the guards through the guard-only programs where there are any.
+    pub(crate) fn with_guards(mut self, code: &GuardCode) -> Self {
+        if let Some(p) = &code.dynamics {
+            self.guard_eval = Some(p.evaluator());
+            self.guard_out = vec![0.0; self.discs.len()];
+        }
+        if let (Some(p), Some(r)) = (&code.rates, self.rates.as_mut()) {
+            r.guard_eval = Some(p.evaluator());
+            r.guard_out = vec![0.0; r.discs.len()];
+        }
+        self
     }
 
     /// Adds the model's events (guards after those of the discontinuities).
@@ -170,16 +194,20 @@ impl MechSystem {
         }
     }
 
-    fn run(&mut self, t: f64, y: &[f64]) {
+    /// Sets the dynamics program's inputs to `(t, y)`; true when its outputs are already
+    /// those of these inputs.
+    fn load(&mut self, t: f64, y: &[f64]) -> bool {
         let (n, ns) = (self.n, self.ns);
         self.inputs[0] = t;
         self.inputs[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
         self.inputs[1 + 2 * n..1 + 2 * n + ns].copy_from_slice(&y[2 * n..2 * n + ns]);
-        if self
-            .last_inputs
+        self.last_inputs
             .as_ref()
-            .is_some_and(|last| same_bits(last, &self.inputs))
-        {
+            .is_some_and(|last| same_inputs(last, &self.inputs, 1 + 2 * n + ns, self.mode_base))
+    }
+
+    fn run(&mut self, t: f64, y: &[f64]) {
+        if self.load(t, y) {
             return;
         }
         self.eval.eval(&self.inputs, &mut self.outputs);
@@ -217,22 +245,32 @@ impl MechSystem {
             })
     }
 
-    /// The rates program at `(t, y)` with the accelerations in `self.qdd`.
-    fn run_rates(&mut self, t: f64, y: &[f64]) {
+    /// Sets the rates program's inputs to `(t, y)` and, with `qdd`, the accelerations;
+    /// true when its outputs are already those of these inputs.
+    fn load_rates(&mut self, t: f64, y: &[f64], qdd: bool) -> bool {
         let (n, ns) = (self.n, self.ns);
         let Some(r) = self.rates.as_mut() else {
-            return;
+            return true;
         };
         r.inputs[0] = t;
         r.inputs[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
-        r.inputs[1 + 2 * n..1 + 3 * n].copy_from_slice(&self.qdd);
+        if qdd {
+            r.inputs[1 + 2 * n..1 + 3 * n].copy_from_slice(&self.qdd);
+        }
         r.inputs[1 + 3 * n..1 + 3 * n + ns].copy_from_slice(&y[2 * n..2 * n + ns]);
-        if r.last_inputs
+        r.last_inputs
             .as_ref()
-            .is_some_and(|last| same_bits(last, &r.inputs))
-        {
+            .is_some_and(|last| same_inputs(last, &r.inputs, 1 + 3 * n + ns, r.mode_base))
+    }
+
+    /// The rates program at `(t, y)` with the accelerations in `self.qdd`.
+    fn run_rates(&mut self, t: f64, y: &[f64]) {
+        if self.load_rates(t, y, true) {
             return;
         }
+        let Some(r) = self.rates.as_mut() else {
+            return;
+        };
         r.eval.eval(&r.inputs, &mut r.outputs);
         match &mut r.last_inputs {
             Some(last) => last.copy_from_slice(&r.inputs),
@@ -472,6 +510,14 @@ impl MechSystem {
     }
 }
 
+/// [`same_bits`] on the inputs that change during a run: those before `params` and the
+/// modes from `modes` on (the parameters between are set once, when the system is built).
+fn same_inputs(a: &[f64], b: &[f64], params: usize, modes: usize) -> bool {
+    a.len() == b.len()
+        && same_bits(&a[..params], &b[..params])
+        && same_bits(&a[modes..], &b[modes..])
+}
+
 /// Equal bit for bit (not as values: -0.0 and 0.0 may give different outputs, and a NaN
 /// input never matches, so it is always evaluated again).
 fn same_bits(a: &[f64], b: &[f64]) -> bool {
@@ -516,37 +562,59 @@ impl OdeSystem for MechSystem {
 
     fn guards(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SystemError> {
         let stuck = self.stiction.any_stuck();
-        if stuck {
+        let nd = self.discs.len();
+        let base = self.n_mass + self.n;
+        // The guard-only program unless the full one has just run at this point (the end
+        // of an FSAL step) or a coordinate is stuck (its friction comes from a solve).
+        let cut = !stuck && !self.load(t, y) && self.guard_eval.is_some();
+        if cut {
+            let eval = self.guard_eval.as_mut().expect("checked above");
+            eval.eval(&self.inputs, &mut self.guard_out);
+        } else if stuck {
             self.dynamics(t, y)?;
         } else {
             self.run(t, y);
         }
-        let base = self.n_mass + self.n;
+        let values = if cut {
+            &self.guard_out[..]
+        } else {
+            &self.outputs[base..base + nd]
+        };
         for (i, d) in self.discs.iter().enumerate() {
             g[i] = match self.stiction.stuck_guard(i) {
                 Some(h) => h,
-                None => d
-                    .kind
-                    .distance(self.inputs[self.mode_base + i], self.outputs[base + i]),
+                None => d.kind.distance(self.inputs[self.mode_base + i], values[i]),
             };
         }
         let nr = self.rates.as_ref().map_or(0, |r| r.discs.len());
         if let Some(ev) = self.events.as_mut() {
-            let at = self.discs.len() + nr;
-            ev.guards(t, y, &mut g[at..]);
+            ev.guards(t, y, &mut g[nd + nr..]);
         }
-        if nr > 0 {
+        if nr == 0 {
+            return Ok(());
+        }
+        let cut = !stuck
+            && self.rates.as_ref().is_some_and(|r| r.guard_eval.is_some())
+            && !self.load_rates(t, y, false);
+        if cut {
+            let r = self.rates.as_mut().expect("checked above");
+            let eval = r.guard_eval.as_mut().expect("checked above");
+            eval.eval(&r.inputs, &mut r.guard_out);
+        } else {
             if !stuck {
+                self.run(t, y);
                 self.solve()?;
             }
             self.run_rates(t, y);
-            let nd = self.discs.len();
-            let r = self.rates.as_ref().expect("checked above");
-            for (i, d) in r.discs.iter().enumerate() {
-                g[nd + i] = d
-                    .kind
-                    .distance(r.inputs[r.mode_base + i], r.outputs[self.ns + i]);
-            }
+        }
+        let r = self.rates.as_ref().expect("checked above");
+        let values = if cut {
+            &r.guard_out[..]
+        } else {
+            &r.outputs[self.ns..]
+        };
+        for (i, d) in r.discs.iter().enumerate() {
+            g[nd + i] = d.kind.distance(r.inputs[r.mode_base + i], values[i]);
         }
         Ok(())
     }

@@ -77,18 +77,20 @@ fn locked_valve_frequencies_match_model_k2() {
     assert!((p1 - 1203.81).abs() < 0.12, "P1[1] = {p1}");
     // Every mode decays, except the slow drift of the pose on leaking locked columns:
     // six real eigenvalues within 0.01 1/s of zero (the valve no longer holds the position;
-    // the geometric stiffness of the piston forces and gravity is all there is).
+    // the geometric stiffness of the piston forces and gravity is all there is). Two of them
+    // are equal to 6e-9 1/s, and rounding may split such a pair into a complex one with an
+    // imaginary part of that size.
     let drift: Vec<f64> = lin
         .eigenvalues
         .iter()
-        .filter(|e| e.1 == 0.0 && e.0 != 0.0 && e.0.abs() < 0.01)
+        .filter(|e| e.1.abs() < 1e-6 && e.0 != 0.0 && e.0.abs() < 0.01)
         .map(|e| e.0)
         .collect();
     eprintln!("slow pose drift eigenvalues (1/s): {drift:?}");
     assert_eq!(drift.len(), 6);
     for &(re, im) in &lin.eigenvalues {
         assert!(
-            re < 0.0 || (im == 0.0 && re.abs() < 0.01),
+            re < 0.0 || (im.abs() < 1e-6 && re.abs() < 0.01),
             "eigenvalue {re} + {im}i"
         );
     }

@@ -153,22 +153,33 @@ pub fn derive(pool: &mut Pool, sys: &LagrangianSystem) -> Result<Equations, Mech
     );
     let mut mass = vec![vec![zero; n]; n];
     let mut rhs = Vec::with_capacity(n);
-    for (j, cj) in sys.coords.iter().enumerate() {
-        let p_j = pool.diff(sys.lagrangian, cj.qd);
-        for (k, ck) in sys.coords.iter().enumerate().skip(j) {
-            let m = pool.diff(p_j, ck.qd);
+    // The gradients by reverse mode (one backward sweep each, adjoints shared by every
+    // coordinate): with forward differentiation per coordinate the dynamics program of the
+    // DDTS table had 11,926 instructions instead of 9,164, that of a 30-link pendulum
+    // 11,645 instead of 4,186.
+    let qs: Vec<ExprId> = sys.coords.iter().map(|c| c.q).collect();
+    let qds: Vec<ExprId> = sys.coords.iter().map(|c| c.qd).collect();
+    let dl_dq = pool.gradient(sys.lagrangian, &qs);
+    let momenta = pool.gradient(sys.lagrangian, &qds);
+    let dd_dqd = sys.dissipation.map(|d| pool.gradient(d, &qds));
+    let dp_dqd = sys.power.map(|p| pool.gradient(p, &qds));
+    for j in 0..n {
+        let p_j = momenta[j];
+        // Forward here: a row of M by reverse mode came out larger (9,831 against 9,164
+        // instructions for the DDTS table).
+        for k in j..n {
+            let m = pool.diff(p_j, qds[k]);
             mass[j][k] = m;
             mass[k][j] = m;
         }
-        let mut terms = vec![pool.diff(sys.lagrangian, cj.q)];
+        let mut terms = vec![dl_dq[j]];
         let coupling = dt0.apply(pool, p_j);
         terms.push(pool.neg(coupling));
-        if let Some(d) = sys.dissipation {
-            let dd = pool.diff(d, cj.qd);
-            terms.push(pool.neg(dd));
+        if let Some(dd) = &dd_dqd {
+            terms.push(pool.neg(dd[j]));
         }
-        if let Some(p) = sys.power {
-            terms.push(pool.diff(p, cj.qd));
+        if let Some(dp) = &dp_dqd {
+            terms.push(dp[j]);
         }
         if let Some(f) = sys.forces[j] {
             terms.push(f);

@@ -159,4 +159,5 @@ pub const DOP853: Tableau = Tableau {
     order: 8,
     error_order: 7,
     fsal: false,
+    dense: None,
 };

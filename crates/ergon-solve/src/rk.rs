@@ -208,6 +208,36 @@ impl Hermite {
 }
 
 impl RkEngine {
+    /// Whether the tableau has a continuous extension (`dense`).
+    pub fn has_dense(&self) -> bool {
+        self.tab.dense.is_some() && self.tab.fsal
+    }
+
+    /// The continuous extension of the last step (t0, y0) → (t0 + h, `y_new`) at
+    /// t0 + θh, in Shampine's form: y0 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5))) with
+    /// r2 = y1 − y0, r3 = h k1 − r2, r4 = r2 − h k_last − r3 and r5 = h Σ d_j k_j.
+    /// Needs the stages of that step (call before `fsal_advance`) and `has_dense`.
+    pub fn dense(&self, y0: &[f64], h: f64, theta: f64, out: &mut [f64]) {
+        let Some(d) = self.tab.dense else {
+            return;
+        };
+        let n = self.n;
+        let last = self.tab.stages() - 1;
+        let t1 = 1.0 - theta;
+        for i in 0..n {
+            let r2 = self.y_new[i] - y0[i];
+            let r3 = h * self.k[i] - r2;
+            let r4 = r2 - h * self.k[last * n + i] - r3;
+            let mut r5 = 0.0;
+            for (j, &dj) in d.iter().enumerate() {
+                if dj != 0.0 {
+                    r5 += dj * self.k[j * n + i];
+                }
+            }
+            out[i] = y0[i] + theta * (r2 + t1 * (r3 + theta * (r4 + t1 * h * r5)));
+        }
+    }
+
     /// For an FSAL tableau after an accepted step: the last stage becomes the next first one.
     pub fn fsal_advance(&mut self) {
         let n = self.n;

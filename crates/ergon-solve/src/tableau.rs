@@ -39,6 +39,9 @@ pub struct Tableau {
     pub error_order: u32,
     /// First same as last: the last stage is f(t + h, y_new) and seeds the next step.
     pub fsal: bool,
+    /// A continuous extension of the method's own order less one, as the weights d_j of
+    /// Shampine's form used in Hairer's DOPRI5 (see `RkEngine::dense`); needs `fsal`.
+    pub dense: Option<&'static [f64]>,
 }
 
 impl Tableau {
@@ -58,6 +61,7 @@ pub const EULER: Tableau = Tableau {
     order: 1,
     error_order: 0,
     fsal: false,
+    dense: None,
 };
 
 /// The classical fourth-order Runge–Kutta method.
@@ -70,6 +74,7 @@ pub const RK4: Tableau = Tableau {
     order: 4,
     error_order: 0,
     fsal: false,
+    dense: None,
 };
 
 /// Dormand–Prince 5(4), FSAL.
@@ -124,6 +129,16 @@ pub const DOPRI5: Tableau = Tableau {
     order: 5,
     error_order: 4,
     fsal: true,
+    // Hairer & Wanner's DOPRI5 (contd5): a 4th-order interpolant from the step's stages.
+    dense: Some(&[
+        -12715105075.0 / 11282082432.0,
+        0.0,
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+        69997945.0 / 29380423.0,
+    ]),
 };
 
 /// Merson 4(3) with R = |2k1 − 9k3 + 8k4 − k5| / 30 (LEANS.md §1).
@@ -142,6 +157,7 @@ pub const MERSON: Tableau = Tableau {
     order: 4,
     error_order: 3,
     fsal: false,
+    dense: None,
 };
 
 /// England's one-step 6-stage 4(5) form (LEANS.md §2a); the 4th-order solution is propagated.
@@ -174,6 +190,7 @@ pub const ENGLAND_ONE_STEP: Tableau = Tableau {
     order: 4,
     error_order: 4,
     fsal: false,
+    dense: None,
 };
 
 /// England's two-step form (LEANS.md §2b) written as one 9-stage tableau over the double
@@ -226,4 +243,5 @@ pub const ENGLAND_TWO_STEP: Tableau = Tableau {
     order: 4,
     error_order: 4,
     fsal: false,
+    dense: None,
 };

@@ -1,11 +1,12 @@
 //! Running the cases of a sweep, in parallel, each from the initial conditions.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use ergon_engine::{Compiled, Run, RunOptions, Stats};
 use ergon_model::ValuesError;
-use rayon::prelude::*;
 
 use crate::fit::{frequency_point, FitError, FrequencyPoint};
 use crate::{Case, ResponsePlan, SweepError};
@@ -119,6 +120,10 @@ pub fn check_names(
 /// thread as each case finishes (in completion order: for progress and for writing the
 /// case's file); the reports are returned in case order. A failing case, even one that
 /// panics inside the engine, is recorded and the others go on.
+///
+/// The workers take the cases from one queue, the dearest first (see [`schedule`]): the
+/// last case to finish is then a cheap one, and the run ends close to the total work divided
+/// by the workers.
 pub fn run_sweep<F>(spec: &SweepSpec<'_>, on_done: F) -> Result<Vec<CaseReport>, SweepError>
 where
     F: Fn(&CaseReport) + Sync,
@@ -131,31 +136,71 @@ where
             threads: spec.threads,
             why: e.to_string(),
         })?;
-    let reports = pool.install(|| {
-        spec.cases
-            .par_iter()
-            // One case per task: cases differ widely in cost (a resonance, a failure).
-            .with_max_len(1)
-            .map(|case| {
-                let mut report = run_case(spec, case);
-                on_done(&report);
-                if !spec.keep_runs {
-                    report.run = None;
+    let order = schedule(spec);
+    let next = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Option<CaseReport>>> =
+        spec.cases.iter().map(|_| Mutex::new(None)).collect();
+    pool.scope(|scope| {
+        for _ in 0..pool.current_num_threads() {
+            scope.spawn(|_| {
+                while let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    let mut report = run_case(spec, &spec.cases[i]);
+                    on_done(&report);
+                    if !spec.keep_runs {
+                        report.run = None;
+                    }
+                    *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(report);
                 }
-                report
-            })
-            .collect()
+            });
+        }
     });
-    Ok(reports)
+    Ok(slots
+        .into_iter()
+        .zip(spec.cases)
+        .map(|(slot, case)| {
+            slot.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .unwrap_or_else(|| {
+                    failed(
+                        case,
+                        "internal error: the case's worker stopped before it finished".into(),
+                    )
+                })
+        })
+        .collect())
 }
 
-/// Run one case on the calling thread (what each worker of [`run_sweep`] does).
-pub fn run_case(spec: &SweepSpec<'_>, case: &Case) -> CaseReport {
-    let start = Instant::now();
-    let mut report = CaseReport {
+/// The order in which the cases start: by decreasing forcing frequency when the sweep fits
+/// a frequency response (a faster command means more steps and more switches over the same
+/// time: in the DDTS sample the 20 Hz case costs six times the 0.5 Hz one), otherwise as
+/// given. Ties keep the given order.
+pub fn schedule(spec: &SweepSpec<'_>) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..spec.cases.len()).collect();
+    let Some(plan) = spec.response else {
+        return order;
+    };
+    let omega: Vec<f64> = spec
+        .cases
+        .iter()
+        .map(|case| {
+            let mut overrides = spec.base.overrides.clone();
+            overrides.extend(case.values.iter().cloned());
+            spec.compiled
+                .model
+                .values(&overrides)
+                .map_or(0.0, |v| plan.omega(&v.params))
+        })
+        .collect();
+    order.sort_by(|&a, &b| omega[b].total_cmp(&omega[a]));
+    order
+}
+
+/// A failed case's report, before anything ran.
+fn failed(case: &Case, message: String) -> CaseReport {
+    CaseReport {
         case: case.clone(),
         status: Status::Failed,
-        message: String::new(),
+        message,
         wall: Duration::ZERO,
         stats: Stats::default(),
         run: None,
@@ -163,7 +208,13 @@ pub fn run_case(spec: &SweepSpec<'_>, case: &Case) -> CaseReport {
         final_outputs: Vec::new(),
         omega: None,
         response: None,
-    };
+    }
+}
+
+/// Run one case on the calling thread (what each worker of [`run_sweep`] does).
+pub fn run_case(spec: &SweepSpec<'_>, case: &Case) -> CaseReport {
+    let start = Instant::now();
+    let mut report = failed(case, String::new());
     let outcome = catch_unwind(AssertUnwindSafe(|| simulate(spec, case, &mut report)));
     if let Err(payload) = outcome {
         let what = payload

@@ -2,7 +2,7 @@
 //!
 //! This crate owns expressions and nothing else: canonicalizing construction (flattening,
 //! constant folding, like terms and like factors collected, a deterministic order), partial
-//! and total time derivatives (memoized), substitution, expansion on request, linear
+//! and total time derivatives (memoized), gradients by reverse mode, substitution, expansion on request, linear
 //! coefficients, a slow reference evaluator and printing in the Ergon language and in LaTeX.
 //! It must not depend on mechanics, model files, parsing, compilation or solvers (nor on any
 //! other Ergon crate), so that every other crate can build on it. It is hand-written because
@@ -18,6 +18,7 @@ mod error;
 mod eval;
 mod factor;
 mod funcs;
+mod gradient;
 mod node;
 mod number;
 mod pool;

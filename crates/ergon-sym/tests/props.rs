@@ -419,6 +419,19 @@ fn diff_matches_finite_differences() {
         if (fwd - bwd).abs() > 1e-2 * (1.0 + fd.abs()) {
             return Ok(false);
         }
+        // Jumps closer than the stencil (aint of a steep function) can fool that test; a
+        // stencil a third as wide then sees different ones.
+        let h3 = h / 3.0;
+        let (gp, gm, gp2, gm2) = (
+            f(v[k] + h3),
+            f(v[k] - h3),
+            f(v[k] + 2.0 * h3),
+            f(v[k] - 2.0 * h3),
+        );
+        let fd3 = (8.0 * (gp - gm) - (gp2 - gm2)) / (12.0 * h3);
+        if !fd3.is_finite() || (fd3 - fd).abs() > 1e-3 * (1.0 + fd.abs()) {
+            return Ok(false);
+        }
         let sym = p.eval(de, &env(&p, &v)).unwrap();
         if !sym.is_finite() {
             return Ok(false);
@@ -467,6 +480,39 @@ fn subs_then_eval_equals_eval_with_substituted_value() {
 }
 
 #[test]
+fn gradient_equals_forward_derivatives() {
+    // Reverse mode (one sweep for all symbols) against `diff` (one pass per symbol), in
+    // value: the two build different but equal expressions.
+    run((expr(), point()), 600, 250, |(r, v)| {
+        let mut p = Pool::new();
+        let e = build(&mut p, &r, false);
+        let xs: Vec<_> = NAMES.iter().map(|n| p.symbol(n)).collect();
+        let grad = p.gradient(e, &xs);
+        let mut checked = false;
+        for (k, &x) in xs.iter().enumerate() {
+            let fwd = p.diff(e, x);
+            let (a, b) = (
+                p.eval(fwd, &env(&p, &v)).unwrap(),
+                p.eval(grad[k], &env(&p, &v)).unwrap(),
+            );
+            if !a.is_finite() || a.abs() > 1e8 || !stable(&r, &v) {
+                continue;
+            }
+            prop_assert!(
+                close(a, b, 1e-9, a.abs()),
+                "d/d{}({}): forward {} = {a}, reverse {} = {b} at {v:?}",
+                NAMES[k],
+                p.display(e),
+                p.display(fwd),
+                p.display(grad[k])
+            );
+            checked = true;
+        }
+        Ok(checked)
+    });
+}
+
+#[test]
 fn expand_preserves_value() {
     run((expr(), point()), 500, 250, |(r, v)| {
         let mut p = Pool::new();
@@ -478,9 +524,14 @@ fn expand_preserves_value() {
         }
         let mut scale = 0.0;
         direct(&r, &v, &mut scale);
+        // An infinite intermediate (a division by zero that atan2 or a power turns back into
+        // a number) is not a real-number value that expanding must preserve.
+        if !scale.is_finite() || scale > 1e8 {
+            return Ok(false);
+        }
         let b = p.eval(x, &env(&p, &v)).unwrap();
         prop_assert!(
-            close(a, b, 1e-8, scale.min(1e8)),
+            close(a, b, 1e-8, scale),
             "expand({}) = {} : {a} vs {b}",
             p.display(e),
             p.display(x)

@@ -24,8 +24,12 @@ module runtime
   logical :: full_precision = .false.
   real(dp), allocatable :: rows(:, :)   ! one column per print time: t, then the outputs
   integer :: n_rows = 0
-  ! The Hermite interpolant of the step being searched for a switch.
-  real(dp) :: herm_t0, herm_h, herm_y0(ny), herm_f0(ny), herm_y1(ny), herm_f1(ny)
+  ! The step being searched for a switch starts at (t_cur, y_cur) and is srch_h long; its
+  ! Hermite interpolant; the last true step that crossed (the bracket's right end), so the
+  ! one at the switch need not be computed again.
+  real(dp) :: srch_h, herm_y0(ny), herm_f0(ny), herm_y1(ny), herm_f1(ny)
+  real(dp) :: t_crossed, y_crossed(ny)
+  logical :: have_crossed = .false.
 
 contains
 

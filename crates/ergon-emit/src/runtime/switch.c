@@ -1,22 +1,46 @@
 /* ---- Switch location (Illinois regula falsi on the guards) ---------------------------- */
 
-static double herm_t0, herm_h, herm_y0[NY], herm_f0[NY], herm_y1[NY], herm_f1[NY];
+/* The step being searched for a switch starts at (t_cur, y_cur) and is srch_h long. */
+static double srch_h;
+static double herm_y0[NY], herm_f0[NY], herm_y1[NY], herm_f1[NY];
+/* The last true step that crossed (the bracket's right end), so the one at the switch
+ * need not be computed again. */
+static double t_crossed, y_crossed[NY];
+static int have_crossed;
 
 static void hermite(double t, double *out) {
-    double s = (t - herm_t0) / herm_h;
+    double s = (t - t_cur) / srch_h;
     double h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s);
     double h10 = s * (1.0 - s) * (1.0 - s);
     double h01 = s * s * (3.0 - 2.0 * s);
     double h11 = s * s * (s - 1.0);
     for (int i = 0; i < NY; i++)
-        out[i] = h00 * herm_y0[i] + h10 * herm_h * herm_f0[i] + h01 * herm_y1[i] + h11 * herm_h * herm_f1[i];
+        out[i] = h00 * herm_y0[i] + h10 * srch_h * herm_f0[i] + h01 * herm_y1[i] + h11 * srch_h * herm_f1[i];
 }
 
-/* Guards at t, either on the Hermite interpolant (phase 1) or on a true RK step from
- * (t_cur, y_cur) (phase 2). */
-static void located_guards(int phase, double t, double *g) {
+/* The continuous extension of the last step (t_cur, y_cur) -> (t_cur + h, y_new) at
+ * t_cur + theta h, in Shampine's form y0 + theta (r2 + (1 - theta) (r3 + theta (r4 +
+ * (1 - theta) h r5))). */
+static void dense_out(double h, double theta, double *out) {
+    double t1 = 1.0 - theta;
+    for (int i = 0; i < NY; i++) {
+        double r2 = y_new[i] - y_cur[i];
+        double r3 = h * K[0][i] - r2;
+        double r4 = r2 - h * K[NST - 1][i] - r3;
+        double r5 = 0.0;
+        for (int j = 0; j < NST; j++) if (TAB_D[j] != 0.0) r5 += TAB_D[j] * K[j][i];
+        out[i] = y_cur[i] + theta * (r2 + t1 * (r3 + theta * (r4 + t1 * h * r5)));
+    }
+}
+
+/* Where the guards are looked at: on the Hermite interpolant, on the step's continuous
+ * extension, or on a true RK step from (t_cur, y_cur). */
+enum { ON_HERMITE = 1, ON_DENSE = 2, ON_STEPS = 3 };
+
+static void located_guards(int locus, double t, double *g) {
     static double yb[NY];
-    if (phase == 1) { hermite(t, yb); guards(t, yb, g); }
+    if (locus == ON_HERMITE) { hermite(t, yb); guards(t, yb, g); }
+    else if (locus == ON_DENSE) { dense_out(srch_h, (t - t_cur) / srch_h, yb); guards(t, yb, g); }
     else { rk_step(t_cur, y_cur, t - t_cur); guards(t, y_new, g); }
 }
 
@@ -25,66 +49,147 @@ static int crossing_guard(const double *ga, const double *gb) {
     return -1;
 }
 
-/* Narrows [ta, tb] until it is at most tol wide; returns the crossing guard or -1. */
-static int locate(int phase, double *ta_, double *tb_, double *ga, double *gb, double tol,
-                  const double *hints, int n_hints) {
+/* Narrows [ta, tb] until it is at most tol wide; returns the crossing guard or -1, and in
+ * slope the guard's slope across the bracket from the values as evaluated (not as scaled
+ * by the Illinois rule). */
+static int locate(int locus, double *ta_, double *tb_, double *ga, double *gb, double tol,
+                  double *slope) {
+    static double va[NGA], vb[NGA];
     double ta = *ta_, tb = *tb_;
-    int side = 0, hint = 0;   /* side: 0 none, 1 left, 2 right */
+    int side = 0;   /* 0 none, 1 left, 2 right */
+    /* A secant root on an end of the bracket twice running, without the bracket closing
+     * there, stalls (a guard that is 0 at ta): bisect until ta itself moves. */
+    int stalls = 0, bisecting = 0;
     if (crossing_guard(ga, gb) < 0) return -1;
+    for (int i = 0; i < NG; i++) { va[i] = ga[i]; vb[i] = gb[i]; }
     for (int iter = 0; iter < 400; iter++) {
         double width = tb - ta, tau;
         if (width <= tol) break;
-        if (hint < n_hints) tau = hints[hint++];
-        else if (iter % 6 == 5) tau = 0.5 * (ta + tb);
+        int bisect = bisecting || iter % 6 == 5;
+        if (bisect) tau = 0.5 * (ta + tb);
         else {
             tau = tb;   /* the earliest secant root among the crossing guards */
             for (int i = 0; i < NG; i++)
                 if (ga[i] >= 0.0 && gb[i] < 0.0) tau = fmin(tau, ta + width * ga[i] / (ga[i] - gb[i]));
         }
         double margin = 1e-3 * fmin(tol, width);
+        int at_left = 0, at_right = 0;
         if (isfinite(tau)) {
+            at_left = tau <= ta + margin;
+            at_right = tau >= tb - margin;
             if (tau < ta + margin) tau = ta + margin;
             if (tau > tb - margin) tau = tb - margin;
         } else tau = 0.5 * (ta + tb);
-        located_guards(phase, tau, g_tmp);
+        located_guards(locus, tau, g_tmp);
         int right = 0;
         for (int i = 0; i < NG; i++) if (ga[i] >= 0.0 && g_tmp[i] < 0.0) right = 1;
+        if (bisect) { bisecting = bisecting && right; stalls = 0; }
+        else if ((at_left && !right) || (at_right && right)) { stalls++; bisecting = stalls >= 2; }
+        else stalls = 0;
         if (right) {
             tb = tau;
-            for (int i = 0; i < NG; i++) gb[i] = g_tmp[i];
+            for (int i = 0; i < NG; i++) { gb[i] = g_tmp[i]; vb[i] = g_tmp[i]; }
+            if (locus == ON_STEPS) {
+                t_crossed = tau; have_crossed = 1;
+                for (int i = 0; i < NY; i++) y_crossed[i] = y_new[i];
+            }
             if (side == 2) for (int i = 0; i < NG; i++) ga[i] *= 0.5;
             side = 2;
         } else {
             ta = tau;
-            for (int i = 0; i < NG; i++) ga[i] = g_tmp[i];
+            for (int i = 0; i < NG; i++) { ga[i] = g_tmp[i]; va[i] = g_tmp[i]; }
             if (side == 1) for (int i = 0; i < NG; i++) gb[i] *= 0.5;
             side = 1;
         }
     }
     *ta_ = ta; *tb_ = tb;
-    return crossing_guard(ga, gb);
+    int guard = crossing_guard(ga, gb);
+    if (guard >= 0) *slope = (vb[guard] - va[guard]) / (tb - ta);
+    return guard;
+}
+
+/* A crossed true step at t is the switch when every guard it crossed went through zero at
+ * most `close` before its end (by the interpolant's slope for the located guard, else the
+ * secant over the step). */
+static int near_switch(double t, const double *g, int guard, double slope, double close) {
+    for (int j = 0; j < NG; j++) {
+        double a = g_cur[j], v = g[j];
+        if (!(a >= 0.0 && v < 0.0)) continue;
+        double s = j == guard ? slope : (v - a) / (t - t_cur);
+        if (!(s < 0.0 && v / s <= close)) return 0;
+    }
+    return 1;
+}
+
+/* Locates the crossing on the step's continuous extension and leaves the interpolated state
+ * at the bracket's right end in y_new: no step is taken again. Returns that end, or NAN. */
+static double locate_on_dense(double t_end, double tol) {
+    static double ga[NGA], gb[NGA], yb[NY];
+    double t0 = t_cur, h = t_end - t_cur, ta = t0, tb = t_end, slope;
+    srch_h = h;
+    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_new[i]; }
+    if (locate(ON_DENSE, &ta, &tb, ga, gb, tol, &slope) < 0) return NAN;
+    dense_out(h, (tb - t0) / h, yb);
+    for (int i = 0; i < NY; i++) y_new[i] = yb[i];
+    return tb;
+}
+
+/* Locates the crossing first on the Hermite interpolant, then on true steps, and leaves the
+ * state of the step to the switch in y_new. Returns the switch time, or NAN. */
+static double locate_on_steps(double t_end, double tol) {
+    static double ga[NGA], gb[NGA], g[NGA];
+    double t0 = t_cur, h = t_end - t_cur, ta = t0, tb = t_end, slope = NAN, tau;
+    srch_h = h;
+    for (int i = 0; i < NY; i++) { herm_y0[i] = y_cur[i]; herm_f0[i] = K[0][i]; herm_y1[i] = y_new[i]; }
+    if (FSAL) for (int i = 0; i < NY; i++) herm_f1[i] = K[NST - 1][i];
+    else eval_rhs(t_end, y_new, herm_f1);
+    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_new[i]; }
+    int guard = locate(ON_HERMITE, &ta, &tb, ga, gb, tol, &slope);
+    double rough_tb = tb;
+    /* Phase 2 on true steps: one to the interpolant's crossing, then Newton steps on the
+     * crossing guard, and only if they do not settle it, regula falsi on their bracket. */
+    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_new[i]; }
+    ta = t0; tb = t_end;
+    have_crossed = 0;
+    double close = fmax(1e-12 * fmax(fabs(t0), 1.0), 0.1 * h * fmin(RTOL, 1e-3));
+    int accepted = 0;
+    if (guard >= 0) {
+        /* Aimed half of `close` past the root, so that the step lands on the crossed side. */
+        tau = rough_tb;
+        for (int it = 0; it < 3; it++) {
+            located_guards(ON_STEPS, tau, g);
+            int crossed = 0;
+            for (int i = 0; i < NG; i++) if (ga[i] >= 0.0 && g[i] < 0.0) crossed = 1;
+            if (crossed) {
+                tb = tau;
+                for (int i = 0; i < NG; i++) gb[i] = g[i];
+                t_crossed = tau; have_crossed = 1;
+                for (int i = 0; i < NY; i++) y_crossed[i] = y_new[i];
+                if (near_switch(tau, g, guard, slope, close)) { accepted = 1; break; }
+            } else {
+                ta = tau;
+                for (int i = 0; i < NG; i++) ga[i] = g[i];
+            }
+            double next = tau - g[guard] / slope + 0.5 * close;
+            if (!(slope < 0.0 && ta < next && next < tb)) break;
+            tau = next;
+        }
+    }
+    if (!accepted && locate(ON_STEPS, &ta, &tb, ga, gb, tol, &slope) < 0) return NAN;
+    if (have_crossed && t_crossed == tb) for (int i = 0; i < NY; i++) y_new[i] = y_crossed[i];
+    else rk_step(t0, y_cur, tb - t0);
+    return tb;
 }
 
 /* After an accepted step to t_end: if a guard went negative, move to the right end of the
  * located bracket and re-derive the modes. Returns 1 when a switch was made. */
 static int check_switch(double t_end) {
-    static double ga[NGA], gb[NGA];
     guards(t_end, y_new, g_new);
     if (crossing_guard(g_cur, g_new) < 0) return 0;
     double t0 = t_cur, h = t_end - t_cur;
     double tol = fmax(1e-12 * fmax(fabs(t0), 1.0), 1e-9 * h);
-    herm_t0 = t0; herm_h = h;
-    for (int i = 0; i < NY; i++) { herm_y0[i] = y_cur[i]; herm_f0[i] = K[0][i]; herm_y1[i] = y_new[i]; }
-    if (FSAL) for (int i = 0; i < NY; i++) herm_f1[i] = K[NST - 1][i];
-    else eval_rhs(t_end, y_new, herm_f1);
-    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_new[i]; }
-    double ta = t0, tb = t_end, hints[2];
-    int n_hints = 0;
-    if (locate(1, &ta, &tb, ga, gb, tol, hints, 0) >= 0) { hints[0] = tb; hints[1] = ta; n_hints = 2; }
-    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_new[i]; }
-    ta = t0; tb = t_end;
-    if (locate(2, &ta, &tb, ga, gb, tol, hints, n_hints) < 0) return 0;
-    rk_step(t0, y_cur, tb - t0);
+    double tb = DENSE ? locate_on_dense(t_end, tol) : locate_on_steps(t_end, tol);
+    if (isnan(tb)) return 0;
     t_cur = tb;
     for (int i = 0; i < NY; i++) y_cur[i] = y_new[i];
     k1_valid = 0;

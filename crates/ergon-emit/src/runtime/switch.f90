@@ -5,25 +5,49 @@
     real(dp), intent(out) :: out(ny)
     real(dp) :: s, h00, h10, h01, h11
     integer :: i
-    s = (t - herm_t0) / herm_h
+    s = (t - t_cur) / srch_h
     h00 = (1.0_dp + 2.0_dp * s) * (1.0_dp - s) * (1.0_dp - s)
     h10 = s * (1.0_dp - s) * (1.0_dp - s)
     h01 = s * s * (3.0_dp - 2.0_dp * s)
     h11 = s * s * (s - 1.0_dp)
     do i = 1, ny
-      out(i) = ((h00 * herm_y0(i) + (h10 * herm_h) * herm_f0(i)) + h01 * herm_y1(i)) + (h11 * herm_h) * herm_f1(i)
+      out(i) = ((h00 * herm_y0(i) + (h10 * srch_h) * herm_f0(i)) + h01 * herm_y1(i)) + (h11 * srch_h) * herm_f1(i)
     end do
   end subroutine hermite
 
-  ! Guards at t, on the Hermite interpolant (phase 1) or on a true RK step from
-  ! (t_cur, y_cur) (phase 2).
-  subroutine located_guards(phase, t, g)
-    integer, intent(in) :: phase
+  ! The continuous extension of the last step (t_cur, y_cur) -> (t_cur + h, y_new) at
+  ! t_cur + theta h, in Shampine's form
+  ! y0 + theta (r2 + (1 - theta) (r3 + theta (r4 + (1 - theta) h r5))).
+  subroutine dense_out(h, theta, out)
+    real(dp), intent(in) :: h, theta
+    real(dp), intent(out) :: out(ny)
+    real(dp) :: th1, r2, r3, r4, r5
+    integer :: i, j
+    th1 = 1.0_dp - theta
+    do i = 1, ny
+      r2 = y_new(i) - y_cur(i)
+      r3 = h * kst(i, 1) - r2
+      r4 = (r2 - h * kst(i, nst)) - r3
+      r5 = 0.0_dp
+      do j = 1, nst
+        if (tab_d(j) /= 0.0_dp) r5 = r5 + tab_d(j) * kst(i, j)
+      end do
+      out(i) = y_cur(i) + theta * (r2 + th1 * (r3 + theta * (r4 + (th1 * h) * r5)))
+    end do
+  end subroutine dense_out
+
+  ! Guards at t: on the Hermite interpolant (locus 1), on the step's continuous extension
+  ! (2), or on a true RK step from (t_cur, y_cur) (3).
+  subroutine located_guards(locus, t, g)
+    integer, intent(in) :: locus
     real(dp), intent(in) :: t
     real(dp), intent(out) :: g(nga)
     real(dp) :: yb(ny)
-    if (phase == 1) then
+    if (locus == 1) then
       call hermite(t, yb)
+      call guards(t, yb, g)
+    else if (locus == 2) then
+      call dense_out(srch_h, (t - t_cur) / srch_h, yb)
       call guards(t, yb, g)
     else
       call rk_step(t_cur, y_cur, t - t_cur)
@@ -43,25 +67,30 @@
     end do
   end function crossing_guard
 
-  ! Narrows [ta, tb] until it is at most tol wide; returns the crossing guard or 0.
-  integer function locate(phase, ta, tb, ga, gb, tol, hints, n_hints)
-    integer, intent(in) :: phase, n_hints
-    real(dp), intent(inout) :: ta, tb, ga(nga), gb(nga)
-    real(dp), intent(in) :: tol, hints(2)
-    real(dp) :: width, tau, margin, g(nga)
-    integer :: side, hint, iter, i
-    logical :: right
+  ! Narrows [ta, tb] until it is at most tol wide; returns the crossing guard or 0, and in
+  ! slope the guard's slope across the bracket from the values as evaluated (not as scaled
+  ! by the Illinois rule).
+  integer function locate(locus, ta, tb, ga, gb, tol, slope)
+    integer, intent(in) :: locus
+    real(dp), intent(inout) :: ta, tb, ga(nga), gb(nga), slope
+    real(dp), intent(in) :: tol
+    real(dp) :: width, tau, margin, g(nga), va(nga), vb(nga)
+    integer :: side, iter, i, stalls
+    logical :: right, bisect, bisecting, at_left, at_right
     locate = crossing_guard(ga, gb)
     if (locate == 0) return
     side = 0   ! 0 none, 1 left, 2 right
-    hint = 0
+    ! A secant root on an end of the bracket twice running, without the bracket closing
+    ! there, stalls (a guard that is 0 at ta): bisect until ta itself moves.
+    stalls = 0
+    bisecting = .false.
+    va = ga
+    vb = gb
     do iter = 0, 399
       width = tb - ta
       if (width <= tol) exit
-      if (hint < n_hints) then
-        hint = hint + 1
-        tau = hints(hint)
-      else if (mod(iter, 6) == 5) then
+      bisect = bisecting .or. mod(iter, 6) == 5
+      if (bisect) then
         tau = 0.5_dp * (ta + tb)
       else
         tau = tb   ! the earliest secant root among the crossing guards
@@ -70,45 +99,104 @@
         end do
       end if
       margin = 1e-3_dp * fmin2(tol, width)
+      at_left = .false.
+      at_right = .false.
       if (ieee_is_finite(tau)) then
+        at_left = tau <= ta + margin
+        at_right = tau >= tb - margin
         if (tau < ta + margin) tau = ta + margin
         if (tau > tb - margin) tau = tb - margin
       else
         tau = 0.5_dp * (ta + tb)
       end if
-      call located_guards(phase, tau, g)
+      call located_guards(locus, tau, g)
       right = .false.
       do i = 1, ng
         if (ga(i) >= 0.0_dp .and. g(i) < 0.0_dp) right = .true.
       end do
+      if (bisect) then
+        bisecting = bisecting .and. right
+        stalls = 0
+      else if ((at_left .and. .not. right) .or. (at_right .and. right)) then
+        stalls = stalls + 1
+        bisecting = stalls >= 2
+      else
+        stalls = 0
+      end if
       if (right) then
         tb = tau
         gb = g
+        vb = g
+        if (locus == 3) then
+          t_crossed = tau
+          y_crossed = y_new
+          have_crossed = .true.
+        end if
         if (side == 2) ga = ga * 0.5_dp
         side = 2
       else
         ta = tau
         ga = g
+        va = g
         if (side == 1) gb = gb * 0.5_dp
         side = 1
       end if
     end do
     locate = crossing_guard(ga, gb)
+    if (locate > 0) slope = (vb(locate) - va(locate)) / (tb - ta)
   end function locate
 
-  ! After an accepted step to t_end: if a guard went negative, move to the right end of the
-  ! located bracket and re-derive the modes. True when a switch was made.
-  logical function check_switch(t_end)
-    real(dp), intent(in) :: t_end
-    real(dp) :: ga(nga), gb(nga), t0_, h, tol, ta, tb, hints(2)
-    integer :: n_hints
-    check_switch = .false.
-    call guards(t_end, y_new, g_new)
-    if (crossing_guard(g_cur, g_new) == 0) return
+  ! A crossed true step at t is the switch when every guard it crossed went through zero at
+  ! most close_ before its end (by the interpolant's slope for the located guard, else the
+  ! secant over the step).
+  logical function near_switch(t, g, guard, slope, close_)
+    real(dp), intent(in) :: t, g(nga), slope, close_
+    integer, intent(in) :: guard
+    real(dp) :: a, v, s
+    integer :: j
+    near_switch = .false.
+    do j = 1, ng
+      a = g_cur(j)
+      v = g(j)
+      if (.not. (a >= 0.0_dp .and. v < 0.0_dp)) cycle
+      if (j == guard) then
+        s = slope
+      else
+        s = (v - a) / (t - t_cur)
+      end if
+      if (.not. (s < 0.0_dp)) return
+      if (.not. (v / s <= close_)) return
+    end do
+    near_switch = .true.
+  end function near_switch
+
+  ! Locates the crossing on the step's continuous extension and leaves the interpolated
+  ! state at the bracket's right end tb in y_new: no step is taken again.
+  logical function locate_on_dense(t_end, tol, tb)
+    real(dp), intent(in) :: t_end, tol
+    real(dp), intent(out) :: tb
+    real(dp) :: ga(nga), gb(nga), yb(ny), h, ta, slope
+    h = t_end - t_cur
+    srch_h = h
+    ga = g_cur; gb = g_new; ta = t_cur; tb = t_end
+    slope = 0.0_dp
+    locate_on_dense = locate(2, ta, tb, ga, gb, tol, slope) > 0
+    if (.not. locate_on_dense) return
+    call dense_out(h, (tb - t_cur) / h, yb)
+    y_new = yb
+  end function locate_on_dense
+
+  ! Locates the crossing first on the Hermite interpolant, then on true steps, and leaves
+  ! the state of the step to the switch at tb in y_new.
+  logical function locate_on_steps(t_end, tol, tb)
+    real(dp), intent(in) :: t_end, tol
+    real(dp), intent(out) :: tb
+    real(dp) :: ga(nga), gb(nga), g(nga), t0_, h, ta, slope, rough_tb, close_, tau, next
+    integer :: guard, it, i
+    logical :: accepted, crossed
     t0_ = t_cur
     h = t_end - t_cur
-    tol = fmax2(1e-12_dp * fmax2(abs(t0_), 1.0_dp), 1e-9_dp * h)
-    herm_t0 = t0_; herm_h = h
+    srch_h = h
     herm_y0 = y_cur; herm_f0 = kst(:, 1); herm_y1 = y_new
     if (fsal) then
       herm_f1 = kst(:, nst)
@@ -116,15 +204,71 @@
       call eval_rhs(t_end, y_new, herm_f1)
     end if
     ga = g_cur; gb = g_new; ta = t0_; tb = t_end
-    hints = 0.0_dp
-    n_hints = 0
-    if (locate(1, ta, tb, ga, gb, tol, hints, 0) > 0) then
-      hints = [tb, ta]
-      n_hints = 2
-    end if
+    slope = ieee_value(0.0_dp, ieee_quiet_nan)
+    guard = locate(1, ta, tb, ga, gb, tol, slope)
+    rough_tb = tb
+    ! Phase 2 on true steps: one to the interpolant's crossing, then Newton steps on the
+    ! crossing guard, and only if they do not settle it, regula falsi on their bracket.
     ga = g_cur; gb = g_new; ta = t0_; tb = t_end
-    if (locate(2, ta, tb, ga, gb, tol, hints, n_hints) == 0) return
-    call rk_step(t0_, y_cur, tb - t0_)
+    have_crossed = .false.
+    close_ = fmax2(1e-12_dp * fmax2(abs(t0_), 1.0_dp), (0.1_dp * h) * fmin2(rtol, 1e-3_dp))
+    accepted = .false.
+    if (guard > 0) then
+      ! Aimed half of close_ past the root, so that the step lands on the crossed side.
+      tau = rough_tb
+      do it = 1, 3
+        call located_guards(3, tau, g)
+        crossed = .false.
+        do i = 1, ng
+          if (ga(i) >= 0.0_dp .and. g(i) < 0.0_dp) crossed = .true.
+        end do
+        if (crossed) then
+          tb = tau
+          gb = g
+          t_crossed = tau
+          y_crossed = y_new
+          have_crossed = .true.
+          if (near_switch(tau, g, guard, slope, close_)) then
+            accepted = .true.
+            exit
+          end if
+        else
+          ta = tau
+          ga = g
+        end if
+        next = (tau - g(guard) / slope) + 0.5_dp * close_
+        if (.not. (slope < 0.0_dp .and. ta < next .and. next < tb)) exit
+        tau = next
+      end do
+    end if
+    locate_on_steps = .true.
+    if (.not. accepted) then
+      locate_on_steps = locate(3, ta, tb, ga, gb, tol, slope) > 0
+      if (.not. locate_on_steps) return
+    end if
+    if (have_crossed .and. t_crossed == tb) then
+      y_new = y_crossed
+    else
+      call rk_step(t0_, y_cur, tb - t0_)
+    end if
+  end function locate_on_steps
+
+  ! After an accepted step to t_end: if a guard went negative, move to the right end of the
+  ! located bracket and re-derive the modes. True when a switch was made.
+  logical function check_switch(t_end)
+    real(dp), intent(in) :: t_end
+    real(dp) :: tol, tb
+    logical :: found
+    check_switch = .false.
+    call guards(t_end, y_new, g_new)
+    if (crossing_guard(g_cur, g_new) == 0) return
+    tol = fmax2(1e-12_dp * fmax2(abs(t_cur), 1.0_dp), 1e-9_dp * (t_end - t_cur))
+    if (dense) then
+      found = locate_on_dense(t_end, tol, tb)
+    else
+      found = locate_on_steps(t_end, tol, tb)
+    end if
+    if (.not. found) return
     t_cur = tb
     y_cur = y_new
     k1_valid = .false.

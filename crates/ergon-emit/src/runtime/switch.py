@@ -1,18 +1,23 @@
     # ---- Switch location (Illinois regula falsi on the guards) ------------------------------
 
-    def locate(self, eval_guards, ta, tb, ga, gb, tol, hints):
-        """Narrows [ta, tb] until it is at most tol wide: (guard or -1, ta, tb)."""
+    def locate(self, eval_guards, ta, tb, ga, gb, tol):
+        """Narrows [ta, tb] until it is at most tol wide: (guard or -1, ta, tb, slope), the
+        slope of the guard across the bracket from the values as evaluated (not as scaled by
+        the Illinois rule)."""
         if crossing_guard(ga, gb) < 0:
-            return -1, ta, tb
+            return -1, ta, tb, math.nan
         side = 0  # 0 none, 1 left, 2 right
-        hints = list(hints)
+        # A secant root on an end of the bracket twice running, without the bracket closing
+        # there, stalls (a guard that is 0 at ta): bisect until ta itself moves.
+        stalls = 0
+        bisecting = False
+        va, vb = ga, gb
         for it in range(400):
             width = tb - ta
             if width <= tol:
                 break
-            if hints:
-                tau = hints.pop(0)
-            elif it % 6 == 5:
+            bisect = bisecting or it % 6 == 5
+            if bisect:
                 tau = 0.5 * (ta + tb)
             else:
                 tau = tb  # the earliest secant root among the crossing guards
@@ -21,21 +26,53 @@
                         tau = f64_min(tau, ta + e_div(width * ga[i], ga[i] - gb[i]))
             margin = 1e-3 * f64_min(tol, width)
             if math.isfinite(tau):
+                at_left = tau <= ta + margin
+                at_right = tau >= tb - margin
                 tau = min(max(tau, ta + margin), tb - margin)
             else:
+                at_left = at_right = False
                 tau = 0.5 * (ta + tb)
             g = eval_guards(tau)
-            if any(ga[i] >= 0.0 and g[i] < 0.0 for i in range(NG)):
-                tb, gb = tau, g
+            right = any(ga[i] >= 0.0 and g[i] < 0.0 for i in range(NG))
+            if bisect:
+                bisecting = bisecting and right
+                stalls = 0
+            elif (at_left and not right) or (at_right and right):
+                stalls += 1
+                bisecting = stalls >= 2
+            else:
+                stalls = 0
+            if right:
+                tb, gb, vb = tau, g, g
                 if side == 2:
                     ga = [v * 0.5 for v in ga]
                 side = 2
             else:
-                ta, ga = tau, g
+                ta, ga, va = tau, g, g
                 if side == 1:
                     gb = [v * 0.5 for v in gb]
                 side = 1
-        return crossing_guard(ga, gb), ta, tb
+        guard = crossing_guard(ga, gb)
+        slope = e_div(vb[guard] - va[guard], tb - ta) if guard >= 0 else math.nan
+        return guard, ta, tb, slope
+
+    def dense(self, y0, h, theta):
+        """The continuous extension of the last step (t0, y0) -> (t0 + h, y_new) at
+        t0 + theta h, in Shampine's form
+        y0 + theta (r2 + (1 - theta) (r3 + theta (r4 + (1 - theta) h r5)))."""
+        k = self.k
+        t1 = 1.0 - theta
+        out = [0.0] * NY
+        for i in range(NY):
+            r2 = self.y_new[i] - y0[i]
+            r3 = h * k[0][i] - r2
+            r4 = r2 - h * k[NST - 1][i] - r3
+            r5 = 0.0
+            for j in range(NST):
+                if TAB_D[j] != 0.0:
+                    r5 += TAB_D[j] * k[j][i]
+            out[i] = y0[i] + theta * (r2 + t1 * (r3 + theta * (r4 + t1 * h * r5)))
+        return out
 
     def check_switch(self, t_end):
         """After an accepted step to t_end: if a guard went negative, move to the right end
@@ -44,31 +81,13 @@
         if crossing_guard(self.g_cur, self.g_new) < 0:
             return False
         t0, h = self.t, t_end - self.t
-        y0 = self.y
         tol = f64_max(1e-12 * f64_max(abs(t0), 1.0), 1e-9 * h)
-        f0 = list(self.k[0])
-        y1 = list(self.y_new)
-        f1 = list(self.k[NST - 1]) if FSAL else self.eval_rhs(t_end, y1)
-
-        def on_hermite(t):
-            s = (t - t0) / h
-            h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s)
-            h10 = s * (1.0 - s) * (1.0 - s)
-            h01 = s * s * (3.0 - 2.0 * s)
-            h11 = s * s * (s - 1.0)
-            yb = [h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i] for i in range(NY)]
-            return self.guards(t, yb)
-
-        def on_steps(t):
-            self.rk_step(t0, y0, t - t0)
-            return self.guards(t, self.y_new)
-
-        g, ta, tb = self.locate(on_hermite, t0, t_end, list(self.g_cur), list(self.g_new), tol, [])
-        hints = [tb, ta] if g >= 0 else []
-        g, ta, tb = self.locate(on_steps, t0, t_end, list(self.g_cur), list(self.g_new), tol, hints)
-        if g < 0:
+        if DENSE:
+            tb = self.locate_on_dense(t_end, tol)
+        else:
+            tb = self.locate_on_steps(t_end, tol)
+        if tb is None:
             return False
-        self.rk_step(t0, y0, tb - t0)
         self.t = tb
         self.y = self.y_new
         self.k1_valid = False
@@ -83,6 +102,96 @@
             self.small_switches = 0
         self.last_switch = self.t
         return True
+
+    def locate_on_dense(self, t_end, tol):
+        """Locates the crossing on the step's continuous extension and leaves the
+        interpolated state at the bracket's right end in y_new (no step is taken again);
+        returns that end, or None."""
+        t0, h = self.t, t_end - self.t
+        y0 = self.y
+
+        def on_dense(t):
+            return self.guards(t, self.dense(y0, h, (t - t0) / h))
+
+        g, _, tb, _ = self.locate(on_dense, t0, t_end, list(self.g_cur), list(self.g_new), tol)
+        if g < 0:
+            return None
+        self.y_new = self.dense(y0, h, (tb - t0) / h)
+        return tb
+
+    def locate_on_steps(self, t_end, tol):
+        """Locates the crossing first on the Hermite interpolant, then on true steps, and
+        leaves the state of the step to the switch in y_new; returns its time, or None."""
+        t0, h = self.t, t_end - self.t
+        y0 = self.y
+        f0 = list(self.k[0])
+        y1 = list(self.y_new)
+        f1 = list(self.k[NST - 1]) if FSAL else self.eval_rhs(t_end, y1)
+
+        def on_hermite(t):
+            s = (t - t0) / h
+            h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s)
+            h10 = s * (1.0 - s) * (1.0 - s)
+            h01 = s * s * (3.0 - 2.0 * s)
+            h11 = s * s * (s - 1.0)
+            yb = [h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i] for i in range(NY)]
+            return self.guards(t, yb)
+
+        # The true steps taken, so the one at the switch need not be computed again.
+        taken = {}
+
+        def on_steps(t):
+            self.rk_step(t0, y0, t - t0)
+            taken[t] = self.y_new
+            return self.guards(t, self.y_new)
+
+        guard, _, rough_tb, slope = self.locate(on_hermite, t0, t_end, list(self.g_cur),
+                                                list(self.g_new), tol)
+        # Phase 2 on true steps: one to the interpolant's crossing, then Newton steps on the
+        # crossing guard, and only if they do not settle it, regula falsi on their bracket.
+        ga, gb = list(self.g_cur), list(self.g_new)
+        ta, tb = t0, t_end
+        # A crossed step is the switch when every guard it crossed went through zero at most
+        # `close` before its end (the interpolant's slope, or the secant over the step).
+        close = f64_max(1e-12 * f64_max(abs(t0), 1.0), 0.1 * h * f64_min(RTOL, 1e-3))
+        g_start = self.g_cur
+
+        def near(t, g):
+            for j in range(NG):
+                a, v = g_start[j], g[j]
+                if not (a >= 0.0 and v < 0.0):
+                    continue
+                s = slope if j == guard else e_div(v - a, t - t0)
+                if not (s < 0.0 and v / s <= close):
+                    return False
+            return True
+
+        accepted = None
+        if guard >= 0:
+            # Aimed half of `close` past the root, so that the step lands on the crossed side.
+            tau = rough_tb
+            for _ in range(3):
+                g = on_steps(tau)
+                if any(ga[i] >= 0.0 and g[i] < 0.0 for i in range(NG)):
+                    tb, gb = tau, g
+                    if near(tau, g):
+                        accepted = tau
+                        break
+                else:
+                    ta, ga = tau, g
+                nxt = tau - e_div(g[guard], slope) + 0.5 * close
+                if not (slope < 0.0 and ta < nxt < tb):
+                    break
+                tau = nxt
+        if accepted is None:
+            g, _, tb, _ = self.locate(on_steps, ta, tb, ga, gb, tol)
+            if g < 0:
+                return None
+        if tb in taken:
+            self.y_new = taken[tb]
+        else:
+            self.rk_step(t0, y0, tb - t0)
+        return tb
 
     def attempt(self, target):
         """One step attempt towards target: accepted (t advances, possibly only to a switch)

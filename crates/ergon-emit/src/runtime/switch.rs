@@ -1,27 +1,67 @@
 // ---- Switch location (Illinois regula falsi on the guards) --------------------------------
 
+/// Where `locate` evaluates the guards of the step being searched.
+enum Locus {
+    /// On the cubic Hermite interpolant of the step.
+    Hermite(Hermite),
+    /// On the step's own continuous extension (DENSE).
+    Dense,
+    /// On true RK steps from the step's start.
+    Steps,
+}
+
+/// The step being searched for a switch: its start, its length, and where it is looked at.
+struct Search {
+    locus: Locus,
+    t0: f64,
+    h: f64,
+    y0: [f64; NY],
+    /// The true steps taken, so the one at the switch need not be computed again.
+    taken: Vec<(f64, [f64; NY])>,
+}
+
+/// A located crossing: the guard, the right end of its bracket, and the guard's slope
+/// across the bracket from the values as evaluated (not as scaled by the Illinois rule).
+#[derive(Clone, Copy)]
+struct Crossing {
+    guard: usize,
+    tb: f64,
+    slope: f64,
+}
+
 impl Driver {
-    /// Guards at t on the Hermite interpolant (`herm` given) or on a true RK step from
-    /// (t0, y0).
-    fn located_guards(
-        &mut self,
-        herm: Option<&Hermite>,
-        t0: f64,
-        y0: &[f64; NY],
-        t: f64,
-        g: &mut [f64],
-    ) -> Result<(), Failure> {
-        match herm {
-            Some(hm) => {
-                let yb = hm.eval(t);
-                self.guards(t, &yb, g);
+    /// The continuous extension of the last step (t0, y0) -> (t0 + h, y_new) at t0 + theta h,
+    /// in Shampine's form y0 + theta (r2 + (1 - theta) (r3 + theta (r4 + (1 - theta) h r5))).
+    fn dense(&self, y0: &[f64; NY], h: f64, theta: f64) -> [f64; NY] {
+        let t1 = 1.0 - theta;
+        let mut out = [0.0f64; NY];
+        for i in 0..NY {
+            let r2 = self.y_new[i] - y0[i];
+            let r3 = h * self.k[0][i] - r2;
+            let r4 = r2 - h * self.k[NST - 1][i] - r3;
+            let mut r5 = 0.0;
+            for j in 0..NST {
+                if TAB_D[j] != 0.0 {
+                    r5 += TAB_D[j] * self.k[j][i];
+                }
             }
-            None => {
-                self.rk_step(t0, y0, t - t0)?;
-                let yn = self.y_new;
-                self.guards(t, &yn, g);
-            }
+            out[i] = y0[i] + theta * (r2 + t1 * (r3 + theta * (r4 + t1 * h * r5)));
         }
+        out
+    }
+
+    /// Guards at t where `s` looks at the step.
+    fn located_guards(&mut self, s: &mut Search, t: f64, g: &mut [f64; NGA]) -> Result<(), Failure> {
+        let y = match &s.locus {
+            Locus::Hermite(hm) => hm.eval(t),
+            Locus::Dense => self.dense(&s.y0, s.h, (t - s.t0) / s.h),
+            Locus::Steps => {
+                self.rk_step(s.t0, &s.y0, t - s.t0)?;
+                s.taken.push((t, self.y_new));
+                self.y_new
+            }
+        };
+        self.guards(t, &y, g);
         Ok(())
     }
 
@@ -29,30 +69,30 @@ impl Driver {
     #[allow(clippy::too_many_arguments)]
     fn locate(
         &mut self,
-        herm: Option<&Hermite>,
-        t0: f64,
-        y0: &[f64; NY],
+        s: &mut Search,
         mut ta: f64,
         mut tb: f64,
         ga: &mut [f64; NGA],
         gb: &mut [f64; NGA],
         tol: f64,
-        hints: &[f64],
-    ) -> Result<Option<(usize, f64, f64)>, Failure> {
+    ) -> Result<Option<Crossing>, Failure> {
         if crossing_guard(&ga[..NG], &gb[..NG]).is_none() {
             return Ok(None);
         }
         let mut side = 0; // 0 none, 1 left, 2 right
-        let mut hints = hints.iter();
+        // A secant root on an end of the bracket twice running, without the bracket closing
+        // there, stalls (a guard that is 0 at ta): bisect until ta itself moves.
+        let mut stalls = 0u32;
+        let mut bisecting = false;
+        let (mut va, mut vb) = (*ga, *gb);
         let mut g = [0.0f64; NGA];
         for iter in 0..400 {
             let width = tb - ta;
             if width <= tol {
                 break;
             }
-            let tau = if let Some(&h) = hints.next() {
-                h
-            } else if iter % 6 == 5 {
+            let bisect = bisecting || iter % 6 == 5;
+            let tau = if bisect {
                 0.5 * (ta + tb)
             } else {
                 // The earliest secant root among the crossing guards.
@@ -62,11 +102,26 @@ impl Driver {
                     .fold(tb, f64::min)
             };
             let margin = 1e-3 * tol.min(width);
-            let tau = if tau.is_finite() { tau.clamp(ta + margin, tb - margin) } else { 0.5 * (ta + tb) };
-            self.located_guards(herm, t0, y0, tau, &mut g)?;
-            if (0..NG).any(|i| ga[i] >= 0.0 && g[i] < 0.0) {
+            let (tau, at_left, at_right) = if tau.is_finite() {
+                (tau.clamp(ta + margin, tb - margin), tau <= ta + margin, tau >= tb - margin)
+            } else {
+                (0.5 * (ta + tb), false, false)
+            };
+            self.located_guards(s, tau, &mut g)?;
+            let right = (0..NG).any(|i| ga[i] >= 0.0 && g[i] < 0.0);
+            if bisect {
+                bisecting = bisecting && right;
+                stalls = 0;
+            } else if (at_left && !right) || (at_right && right) {
+                stalls += 1;
+                bisecting = stalls >= 2;
+            } else {
+                stalls = 0;
+            }
+            if right {
                 tb = tau;
                 *gb = g;
+                vb = g;
                 if side == 2 {
                     ga.iter_mut().for_each(|v| *v *= 0.5);
                 }
@@ -74,13 +129,18 @@ impl Driver {
             } else {
                 ta = tau;
                 *ga = g;
+                va = g;
                 if side == 1 {
                     gb.iter_mut().for_each(|v| *v *= 0.5);
                 }
                 side = 1;
             }
         }
-        Ok(crossing_guard(&ga[..NG], &gb[..NG]).map(|i| (i, ta, tb)))
+        Ok(crossing_guard(&ga[..NG], &gb[..NG]).map(|guard| Crossing {
+            guard,
+            tb,
+            slope: (vb[guard] - va[guard]) / (tb - ta),
+        }))
     }
 
     /// After an accepted step to t_end: if a guard went negative, move to the right end of
@@ -93,18 +153,12 @@ impl Driver {
         if crossing_guard(&self.g_cur[..NG], &g_new[..NG]).is_none() {
             return Ok(false);
         }
-        let (t0, h, y0) = (self.t, t_end - self.t, self.y);
+        let (t0, h) = (self.t, t_end - self.t);
         let tol = (1e-12 * t0.abs().max(1.0)).max(1e-9 * h);
-        let f1 = if FSAL { self.k[NST - 1] } else { self.eval_rhs(t_end, &yn, None)? };
-        let herm = Hermite { t0, h, y0, f0: self.k[0], y1: yn, f1 };
-        let (mut ga, mut gb) = (self.g_cur, g_new);
-        let rough = self.locate(Some(&herm), t0, &y0, t0, t_end, &mut ga, &mut gb, tol, &[])?;
-        let hints: Vec<f64> = rough.map_or_else(Vec::new, |(_, ta, tb)| vec![tb, ta]);
-        let (mut ga, mut gb) = (self.g_cur, g_new);
-        let Some((_, _, tb)) = self.locate(None, t0, &y0, t0, t_end, &mut ga, &mut gb, tol, &hints)? else {
+        let located = if DENSE { self.locate_on_dense(t_end, tol)? } else { self.locate_on_steps(t_end, tol)? };
+        let Some(tb) = located else {
             return Ok(false);
         };
-        self.rk_step(t0, &y0, tb - t0)?;
         self.t = tb;
         self.y = self.y_new;
         self.k1_valid = false;
@@ -123,6 +177,86 @@ impl Driver {
         }
         self.last_switch = self.t;
         Ok(true)
+    }
+
+    /// Locates the crossing on the step's continuous extension and leaves the interpolated
+    /// state at the bracket's right end in y_new: no step is taken again.
+    fn locate_on_dense(&mut self, t_end: f64, tol: f64) -> Result<Option<f64>, Failure> {
+        let (t0, h, y0) = (self.t, t_end - self.t, self.y);
+        let mut s = Search { locus: Locus::Dense, t0, h, y0, taken: Vec::new() };
+        let (mut ga, mut gb) = (self.g_cur, self.g_new);
+        let Some(c) = self.locate(&mut s, t0, t_end, &mut ga, &mut gb, tol)? else {
+            return Ok(None);
+        };
+        self.y_new = self.dense(&y0, h, (c.tb - t0) / h);
+        Ok(Some(c.tb))
+    }
+
+    /// Locates the crossing first on the Hermite interpolant, then on true steps, and leaves
+    /// the state of the step to the switch in y_new.
+    fn locate_on_steps(&mut self, t_end: f64, tol: f64) -> Result<Option<f64>, Failure> {
+        let (t0, h, y0, yn) = (self.t, t_end - self.t, self.y, self.y_new);
+        let f1 = if FSAL { self.k[NST - 1] } else { self.eval_rhs(t_end, &yn, None)? };
+        let herm = Hermite { t0, h, y0, f0: self.k[0], y1: yn, f1 };
+        let mut s = Search { locus: Locus::Hermite(herm), t0, h, y0, taken: Vec::new() };
+        let (mut ga, mut gb) = (self.g_cur, self.g_new);
+        let rough = self.locate(&mut s, t0, t_end, &mut ga, &mut gb, tol)?;
+        // Phase 2 on true steps: one to the interpolant's crossing, then Newton steps on the
+        // crossing guard, and only if they do not settle it, regula falsi on their bracket.
+        s.locus = Locus::Steps;
+        let (mut ga, mut gb) = (self.g_cur, self.g_new);
+        let (mut ta, mut tb) = (t0, t_end);
+        // A crossed step is the switch when every guard it crossed went through zero at most
+        // `close` before its end (the interpolant's slope, or the secant over the step).
+        let close = (1e-12 * t0.abs().max(1.0)).max(0.1 * h * RTOL.min(1e-3));
+        let g_start = self.g_cur;
+        let near = |t: f64, g: &[f64; NGA], c: &Crossing| {
+            (0..NG).all(|j| {
+                let (a, v) = (g_start[j], g[j]);
+                if !(a >= 0.0 && v < 0.0) {
+                    return true;
+                }
+                let slope = if j == c.guard { c.slope } else { (v - a) / (t - t0) };
+                slope < 0.0 && v / slope <= close
+            })
+        };
+        let mut accepted = None;
+        if let Some(c) = rough {
+            let mut g = [0.0f64; NGA];
+            // Aimed half of `close` past the root, so that the step lands on the crossed side.
+            let mut tau = c.tb;
+            for _ in 0..3 {
+                self.located_guards(&mut s, tau, &mut g)?;
+                if (0..NG).any(|i| ga[i] >= 0.0 && g[i] < 0.0) {
+                    tb = tau;
+                    gb = g;
+                    if near(tau, &g, &c) {
+                        accepted = Some(Crossing { tb: tau, ..c });
+                        break;
+                    }
+                } else {
+                    ta = tau;
+                    ga = g;
+                }
+                let next = tau - g[c.guard] / c.slope + 0.5 * close;
+                if !(c.slope < 0.0 && ta < next && next < tb) {
+                    break;
+                }
+                tau = next;
+            }
+        }
+        let exact = match accepted {
+            Some(c) => Some(c),
+            None => self.locate(&mut s, ta, tb, &mut ga, &mut gb, tol)?,
+        };
+        let Some(c) = exact else {
+            return Ok(None);
+        };
+        match s.taken.iter().rev().find(|(t, _)| *t == c.tb) {
+            Some((_, y)) => self.y_new = *y,
+            None => self.rk_step(t0, &y0, c.tb - t0)?,
+        }
+        Ok(Some(c.tb))
     }
 
     /// One step attempt towards target: accepted (t advances, possibly only to a switch) or

@@ -4,7 +4,7 @@ use super::Run;
 use crate::error::IntegrationError;
 use crate::rk::eval_rhs;
 use crate::settings::Flow;
-use crate::switching::locate;
+use crate::switching::{locate, Crossing};
 
 /// Switches that advance time by less than this fraction of the run count as chattering.
 const CHATTER_ADVANCE: f64 = 1e-9;
@@ -28,6 +28,108 @@ impl Run<'_> {
         }
         let (t0, h) = (self.t, t_end - self.t);
         let tol = (1e-12 * t0.abs().max(1.0)).max(1e-9 * h);
+        let dense = self.stepper.explicit().is_some_and(|rk| rk.has_dense());
+        let located = if dense {
+            self.locate_on_dense(t_end, tol)?
+        } else {
+            self.locate_on_steps(t_end, tol)?
+        };
+        let Some(cross) = located else {
+            return Ok(false);
+        };
+        self.t = cross.tb;
+        std::mem::swap(&mut self.y, self.stepper.y_new_mut());
+        self.k1_valid = false;
+        self.sys
+            .update_modes(self.t, &self.y)
+            .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
+        let before = self.y.clone();
+        let flow = self
+            .sys
+            .after_switch(self.t, &mut self.y)
+            .map_err(|e| IntegrationError::system(self.t, &before, e))?;
+        if flow == Flow::Stop {
+            self.stopped = true;
+        } else if self.y != before {
+            // A reset moved the state: the modes follow the new state.
+            if let Some(index) = self.y.iter().position(|v| !v.is_finite()) {
+                return Err(IntegrationError::NonFinite {
+                    t: self.t,
+                    y: self.y.clone(),
+                    index,
+                });
+            }
+            self.sys
+                .update_modes(self.t, &self.y)
+                .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
+        }
+        self.eval_guards_cur()?;
+        self.stats.switches += 1;
+        if self.t - self.last_switch < CHATTER_ADVANCE * (self.s.t1 - self.s.t0) {
+            self.small_switches += 1;
+            if self.small_switches >= CHATTER_COUNT {
+                return Err(IntegrationError::Chattering {
+                    t: self.t,
+                    y: self.y.clone(),
+                    guard: cross.guard,
+                });
+            }
+        } else {
+            self.small_switches = 0;
+        }
+        self.last_switch = self.t;
+        Ok(true)
+    }
+
+    /// Locates the crossing on the step's own continuous extension and leaves the
+    /// interpolated state there in `y_new`. The extension is of the order of the error
+    /// estimate, so the switch state is as accurate as the step itself, and it costs
+    /// guard evaluations only: no step is taken again. The step was taken in the modes of
+    /// its start, so its stages, and the extension, are smooth across the crossing.
+    fn locate_on_dense(
+        &mut self,
+        t_end: f64,
+        tol: f64,
+    ) -> Result<Option<Crossing>, IntegrationError> {
+        let (t0, h) = (self.t, t_end - self.t);
+        let Some(rk) = self.stepper.explicit() else {
+            return Ok(None);
+        };
+        let mut ga = self.g_cur.clone();
+        let mut gb = self.g_new.clone();
+        let mut ybuf = vec![0.0; self.y.len()];
+        let y0 = &self.y;
+        let sys = &mut *self.sys;
+        let cross = locate(
+            |t, g| {
+                rk.dense(y0, h, (t - t0) / h, &mut ybuf);
+                sys.guards(t, &ybuf, g)
+                    .map_err(|e| IntegrationError::system(t, &ybuf, e))
+            },
+            t0,
+            t_end,
+            &mut ga,
+            &mut gb,
+            &mut self.g_tmp,
+            tol,
+            &[],
+        )?;
+        if let Some(c) = cross {
+            rk.dense(y0, h, (c.tb - t0) / h, &mut ybuf);
+            self.stepper.y_new_mut().copy_from_slice(&ybuf);
+        }
+        Ok(cross)
+    }
+
+    /// Locates the crossing for a method without a continuous extension: first on an
+    /// interpolant, then on true steps, and leaves the state of the step to the switch
+    /// in `y_new`.
+    fn locate_on_steps(
+        &mut self,
+        t_end: f64,
+        tol: f64,
+    ) -> Result<Option<Crossing>, IntegrationError> {
+        let (t0, h) = (self.t, t_end - self.t);
 
         // Phase 1: on an interpolant of the step: RODAS4's own dense output, or the cubic
         // Hermite one of an explicit step (free for FSAL tableaux).
@@ -78,10 +180,9 @@ impl Run<'_> {
         )?;
         // Phase 2: on true RK steps from t0, so the switch point is a genuine RK solution.
         // Each evaluation is a whole step, so it starts where phase 1 ended: one step to the
-        // interpolant's crossing, then a Newton step on the crossing guard with the
-        // interpolant's slope, pushed a little past the root so that the bracket closes
-        // around it (the two solutions differ by about the local error). The states of
-        // the steps are kept, so the one at the switch need not be computed again.
+        // interpolant's crossing, then Newton steps on the crossing guard, and only if they
+        // do not settle it, regula falsi on the bracket they left. The states of the steps
+        // are kept, so the one at the switch need not be computed again.
         ga.copy_from_slice(&self.g_cur);
         gb.copy_from_slice(&self.g_new);
         let stepper = &mut self.stepper;
@@ -94,87 +195,74 @@ impl Run<'_> {
                 .map_err(|e| IntegrationError::system(t, stepper.y_new(), e))
         };
         let (mut ta, mut tb) = (t0, t_end);
-        let mut hints = Vec::new();
+        // A true step that has crossed is the switch point when every guard it crossed went
+        // through zero at most `close` before its end (by the interpolant's slope, or for
+        // another guard the secant over the step). The RK solution's own crossing time is
+        // uncertain by about its local error over the guard's slope, which is no less than
+        // rtol·h while a step moves a guard by less than its size; so a switch within a
+        // tenth of that is as good as an exact one, and usually needs one or two steps.
+        let close = (1e-12 * t0.abs().max(1.0)).max(0.1 * h * self.s.rtol.min(1e-3));
+        let g_start = &self.g_cur;
+        let near = |t: f64, g: &[f64], c: &Crossing| {
+            g_start.iter().zip(g).enumerate().all(|(j, (&a, &v))| {
+                if !(a >= 0.0 && v < 0.0) {
+                    return true;
+                }
+                let slope = if j == c.guard {
+                    c.slope
+                } else {
+                    (v - a) / (t - t0)
+                };
+                slope < 0.0 && v / slope <= close
+            })
+        };
+        let mut accepted = None;
         if let Some(c) = rough {
             let g = &mut self.g_tmp;
-            step_to(c.tb, g)?;
-            let crossed = ga.iter().zip(g.iter()).any(|(&a, &v)| a >= 0.0 && v < 0.0);
-            if crossed {
-                tb = c.tb;
-                gb.copy_from_slice(g);
-            } else {
-                ta = c.tb;
-                ga.copy_from_slice(g);
-            }
-            let d = -g[c.guard] / c.slope;
-            if d.is_finite() && c.slope < 0.0 {
-                // Past the Newton root by a tenth of the correction (the slope is the
-                // interpolant's) and by the margin `locate` keeps from an end.
-                let tau = c.tb + d + (0.1 * d.abs() + 1e-3 * tol).copysign(d);
-                if ta < tau && tau < tb {
-                    hints.push(tau);
+            // Newton on the true steps' crossing guard with the interpolant's slope, aimed
+            // half of `close` past the root so that the step lands on the crossed side.
+            let mut tau = c.tb;
+            for _ in 0..3 {
+                step_to(tau, g)?;
+                if ga.iter().zip(g.iter()).any(|(&a, &v)| a >= 0.0 && v < 0.0) {
+                    tb = tau;
+                    gb.copy_from_slice(g);
+                    if near(tau, g, &c) {
+                        accepted = Some(Crossing { tb: tau, ..c });
+                        break;
+                    }
+                } else {
+                    ta = tau;
+                    ga.copy_from_slice(g);
                 }
+                let next = tau - g[c.guard] / c.slope + 0.5 * close;
+                if !(c.slope < 0.0 && ta < next && next < tb) {
+                    break;
+                }
+                tau = next;
             }
         }
-        let exact = locate(
-            &mut step_to,
-            ta,
-            tb,
-            &mut ga,
-            &mut gb,
-            &mut self.g_tmp,
-            tol,
-            &hints,
-        )?;
+        let exact = match accepted {
+            Some(c) => Some(c),
+            None => locate(
+                &mut step_to,
+                ta,
+                tb,
+                &mut ga,
+                &mut gb,
+                &mut self.g_tmp,
+                tol,
+                &[],
+            )?,
+        };
         let Some(cross) = exact else {
-            return Ok(false);
+            return Ok(None);
         };
         // The step to the bracket's right end: kept from phase 2, or taken again.
         match taken.iter().rev().find(|(t, _)| *t == cross.tb) {
             Some((_, y)) => self.stepper.y_new_mut().copy_from_slice(y),
             None => self.stepper.step(self.sys, t0, &self.y, cross.tb - t0)?,
         }
-        self.t = cross.tb;
-        std::mem::swap(&mut self.y, self.stepper.y_new_mut());
-        self.k1_valid = false;
-        self.sys
-            .update_modes(self.t, &self.y)
-            .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
-        let before = self.y.clone();
-        let flow = self
-            .sys
-            .after_switch(self.t, &mut self.y)
-            .map_err(|e| IntegrationError::system(self.t, &before, e))?;
-        if flow == Flow::Stop {
-            self.stopped = true;
-        } else if self.y != before {
-            // A reset moved the state: the modes follow the new state.
-            if let Some(index) = self.y.iter().position(|v| !v.is_finite()) {
-                return Err(IntegrationError::NonFinite {
-                    t: self.t,
-                    y: self.y.clone(),
-                    index,
-                });
-            }
-            self.sys
-                .update_modes(self.t, &self.y)
-                .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
-        }
-        self.eval_guards_cur()?;
-        self.stats.switches += 1;
-        if self.t - self.last_switch < CHATTER_ADVANCE * (self.s.t1 - self.s.t0) {
-            self.small_switches += 1;
-            if self.small_switches >= CHATTER_COUNT {
-                return Err(IntegrationError::Chattering {
-                    t: self.t,
-                    y: self.y.clone(),
-                    guard: cross.guard,
-                });
-            }
-        } else {
-            self.small_switches = 0;
-        }
-        self.last_switch = self.t;
-        Ok(true)
+        Ok(Some(cross))
     }
 }
