@@ -51,8 +51,8 @@ def markdown(r):
                f"rest), simulation 0–10 s at rtol {r['rtol']:g}, atol {r['atol']:g}; "
                f"time limit {r['limit']:g} s per peer and n")
     out.append("- times are medians of in-process repetitions (runs in brackets where fewer "
-               "than asked); ratios are peer / Ergon, printed only after the pair's check "
-               "passed\n")
+               "than asked; Ergon's simulations of a few milliseconds run up to 25 times); "
+               "ratios are peer / Ergon, printed only after the pair's check passed\n")
 
     out.append("## Floors\n")
     out.append("| floor | measured | result |\n|---|---|---|")

@@ -196,7 +196,7 @@ fn main() {
         };
         let mut rows = 0u64;
         let t = Instant::now();
-        let stats = integrate(&mut c, &y0, &settings, &mut |_, _| {
+        let stats = integrate(&mut c, &y0, &settings, &mut |_, _, _| {
             rows += 1;
             Flow::Continue
         });

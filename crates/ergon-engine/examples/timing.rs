@@ -5,7 +5,8 @@
 //!     --rtol 1e-8 --atol 1e-10 --methods dopri5,dop853 --points states.txt
 //! ```
 //!
-//! Prints one JSON object on stdout: the medians (over `--repeats` runs) of load (parse +
+//! Prints one JSON object on stdout: the medians (over `--repeats` runs; a simulation runs
+//! more often, up to 25 times while the runs take under 0.25 s in all) of load (parse +
 //! elaborate), derivation (Lagrange's equations), code generation (lowering + optimisation +
 //! Cranelift JIT), the whole pipeline as `ergon` runs it (`load` + `compile`), a simulation of
 //! `--stop` seconds per method with its final state, a tight reference solution, and `M` and `f`
@@ -214,7 +215,7 @@ fn simulate(
     let mut final_state = y0.clone();
     let start = Instant::now();
     let mut sys = compiled.system(&values.params);
-    let stats = integrate(&mut sys, &y0, &settings, &mut |_t, y| {
+    let stats = integrate(&mut sys, &y0, &settings, &mut |_t, y, _| {
         final_state.copy_from_slice(y);
         Flow::Continue
     })
@@ -352,7 +353,10 @@ fn run(a: &Args) -> Result<String, String> {
     for m in &a.methods {
         let mut times = Vec::new();
         let mut last = None;
-        for _ in 0..a.repeats {
+        // A run of a few milliseconds is at the mercy of one scheduler hiccup on a shared
+        // machine: at least `repeats` runs, and more (up to 25) while they take under 0.25 s
+        // in all, so that the median is of many.
+        while times.len() < a.repeats || (times.len() < 25 && times.iter().sum::<f64>() < 0.25) {
             let (s, method) = simulate(&compiled, m, a.rtol, a.atol)?;
             times.push(s.seconds);
             last = Some((s, method));

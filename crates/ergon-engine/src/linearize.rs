@@ -67,7 +67,7 @@ impl Compiled {
             settings.t1 = at;
             settings.print_interval = at - settings.t0;
             let mut last = y.clone();
-            let mut observer = |_t: f64, s: &[f64]| {
+            let mut observer = |_t: f64, s: &[f64], _: Option<&[f64]>| {
                 last.copy_from_slice(s);
                 Flow::Continue
             };

@@ -662,12 +662,21 @@ impl Compiled {
             None
         };
         let mut dy = vec![0.0; 2 * n + ns];
-        let mut observer = |t: f64, y: &[f64]| -> Flow {
+        let mut observer = |t: f64, y: &[f64], known: Option<&[f64]>| -> Flow {
             out_in[0] = t;
             out_in[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
             out_in[1 + 3 * n..1 + 3 * n + ns].copy_from_slice(&y[2 * n..]);
             if let Some(s) = accel_sys.as_mut() {
-                let ok = s.update_modes(t, y).and_then(|_| s.rhs(t, y, &mut dy));
+                // The integrator's own f(t, y) where it has one (an FSAL step ended here):
+                // the same program at the same point in the same modes, so the same bits,
+                // without settling the modes and evaluating again.
+                let ok = match known {
+                    Some(k) => {
+                        dy.copy_from_slice(k);
+                        Ok(())
+                    }
+                    None => s.update_modes(t, y).and_then(|_| s.rhs(t, y, &mut dy)),
+                };
                 match ok {
                     Ok(()) => {
                         out_in[1 + 2 * n..1 + 3 * n].copy_from_slice(&dy[n..2 * n]);
@@ -689,7 +698,7 @@ impl Compiled {
         // An event whose condition holds at the start fires there.
         let mut y0 = y0;
         let (stats, result) = if sys.initial_events(settings.t0, &mut y0) == Flow::Stop {
-            observer(settings.t0, &y0);
+            observer(settings.t0, &y0, None);
             let stats = Stats {
                 stopped_at: Some(settings.t0),
                 ..Stats::default()

@@ -117,7 +117,7 @@ fn mass_on_a_hydraulic_chamber_matches_a_hand_written_right_hand_side() {
     let run = c.run_with(&values, &settings, method);
     assert!(run.failure.is_none());
     let mut rows: Vec<Vec<f64>> = Vec::new();
-    let mut obs = |t: f64, y: &[f64]| {
+    let mut obs = |t: f64, y: &[f64], _: Option<&[f64]>| {
         let mut row = vec![t];
         row.extend_from_slice(y);
         rows.push(row);

@@ -58,7 +58,7 @@ fn steps(c: &mut Criterion) {
                 let mut total = Duration::ZERO;
                 for _ in 0..iters {
                     let start = std::time::Instant::now();
-                    let stats = integrate(&mut Chain, black_box(&y0), &settings, &mut |_, _| {
+                    let stats = integrate(&mut Chain, black_box(&y0), &settings, &mut |_, _, _| {
                         Flow::Continue
                     })
                     .expect("the chain integrates");

@@ -19,14 +19,19 @@ const LAND_SLACK: f64 = 1e-6;
 /// Shrink of a step whose stage evaluation failed (the controller's largest shrink).
 const RETRY_SHRINK: f64 = 0.2;
 
+/// What [`integrate`] calls at every print time: `(t, y, f(t, y) if the method has it)`.
+pub type Observer<'a> = dyn FnMut(f64, &[f64], Option<&[f64]>) -> Flow + 'a;
+
 /// Integrates `sys` from `y0` over `[s.t0, s.t1]`, calling `observer` at every print time
-/// t0 + k·print_interval <= t1 (and at t1 if it is not one) with the state there. The
-/// observer may stop the run early by returning [`Flow::Stop`].
+/// t0 + k·print_interval <= t1 (and at t1 if it is not one) with the state there and, when
+/// the method already has it, the derivative `f(t, y)` in the current modes (`None` where it
+/// would cost an evaluation). The observer may stop the run early by returning
+/// [`Flow::Stop`].
 pub fn integrate(
     sys: &mut dyn OdeSystem,
     y0: &[f64],
     s: &Settings,
-    observer: &mut dyn FnMut(f64, &[f64]) -> Flow,
+    observer: &mut Observer<'_>,
 ) -> Result<Stats, IntegrationError> {
     let (stats, result) = integrate_partial(sys, y0, s, observer);
     result.map(|()| stats)
@@ -38,7 +43,7 @@ pub fn integrate_partial(
     sys: &mut dyn OdeSystem,
     y0: &[f64],
     s: &Settings,
-    observer: &mut dyn FnMut(f64, &[f64]) -> Flow,
+    observer: &mut Observer<'_>,
 ) -> (Stats, Result<(), IntegrationError>) {
     match start(sys, y0, s) {
         Ok(mut run) => {
@@ -168,10 +173,7 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
-    fn go(
-        &mut self,
-        observer: &mut dyn FnMut(f64, &[f64]) -> Flow,
-    ) -> Result<(), IntegrationError> {
+    fn go(&mut self, observer: &mut Observer<'_>) -> Result<(), IntegrationError> {
         let s = self.s;
         self.sys
             .update_modes(self.t, &self.y)
@@ -190,7 +192,10 @@ impl Run<'_> {
             while self.t < target && !self.stopped {
                 self.attempt(target)?;
             }
-            if observer(self.t, &self.y) == Flow::Stop {
+            // f(t, y) when the step engine already holds it (the first stage of the next
+            // step of an FSAL method), so the observer need not evaluate the model again.
+            let dy = self.k1_valid.then(|| self.stepper.f0());
+            if observer(self.t, &self.y, dy) == Flow::Stop {
                 break;
             }
             if self.stopped {

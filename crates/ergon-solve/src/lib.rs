@@ -32,7 +32,7 @@ mod system;
 mod tableau;
 
 pub use dop853::DOP853;
-pub use driver::{integrate, integrate_partial};
+pub use driver::{integrate, integrate_partial, Observer};
 pub use error::IntegrationError;
 pub use mass::{LinearError, MassSolver, RCOND_MIN};
 pub use method::Method;

@@ -170,7 +170,7 @@ fn a_print_time_within_rounding_of_t1_is_t1() {
 #[test]
 fn observer_can_stop_the_run() {
     let mut calls = 0;
-    let stats = integrate(&mut ExpSin, &[1.0], &Settings::default(), &mut |_, _| {
+    let stats = integrate(&mut ExpSin, &[1.0], &Settings::default(), &mut |_, _, _| {
         calls += 1;
         if calls == 3 {
             Flow::Stop

@@ -94,7 +94,7 @@ fn a_bouncing_ball_bounces_at_the_analytic_times() {
             &mut ball,
             &[h0, 0.0],
             &settings(method, 3.0),
-            &mut |_, _| {
+            &mut |_, _, _| {
                 rows += 1;
                 Flow::Continue
             },
@@ -144,7 +144,7 @@ fn a_stop_event_ends_the_run_at_the_crossing_with_the_rows_so_far() {
         &mut ball,
         &[h0, 0.0],
         &settings(Method::Dopri5, 3.0),
-        &mut |t, y| {
+        &mut |t, y, _| {
             times.push((t, y[0]));
             Flow::Continue
         },

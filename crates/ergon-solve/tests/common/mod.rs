@@ -45,7 +45,7 @@ pub fn run(
     s: &Settings,
 ) -> Result<(Rows, Stats), IntegrationError> {
     let mut rows = Vec::new();
-    let stats = integrate(sys, y0, s, &mut |t, y| {
+    let stats = integrate(sys, y0, s, &mut |t, y, _| {
         rows.push((t, y.to_vec()));
         Flow::Continue
     })?;
