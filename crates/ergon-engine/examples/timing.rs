@@ -24,7 +24,7 @@ use std::time::Instant;
 use ergon_engine::lower::lower;
 use ergon_engine::problems::nlink_pendulum;
 use ergon_engine::{Backend, Compiled, RunOptions};
-use ergon_mech::LagrangianSystem;
+use ergon_mech::{Gradients, LagrangianSystem};
 use ergon_model::Model;
 use ergon_solve::{integrate, Flow, Method};
 use ergon_sym::ExprId;
@@ -152,13 +152,25 @@ fn time_phases(src: &str, repeats: usize) -> Result<PhaseTimes, String> {
             .model;
         load.push(t);
         let system = lagrangian_system(&mut model);
-        let (eq, t) = seconds(|| ergon_mech::derive(&mut model.pool, &system));
-        let eq = eq.map_err(|e| e.to_string())?;
+        // As `compile` does: both forms of the equations (see `ergon_mech::Gradients`).
+        let (eqs, t) = seconds(|| {
+            let reverse = ergon_mech::derive_with(&mut model.pool, &system, Gradients::Reverse);
+            let forward = ergon_mech::derive_with(&mut model.pool, &system, Gradients::Forward);
+            reverse.and_then(|r| forward.map(|f| (r, f)))
+        });
+        let (reverse, forward) = eqs.map_err(|e| e.to_string())?;
         derive.push(t);
-        let (roots, inputs, n_dyn) = dynamics_roots(&model, &eq);
+        let (rev_roots, inputs, n_dyn) = dynamics_roots(&model, &reverse);
+        let (fwd_roots, _, _) = dynamics_roots(&model, &forward);
         let (jit, t) = seconds(|| {
-            // As `compile` does: the factored form, lowered and optimized.
-            let roots = model.pool.factor_for_evaluation(&roots);
+            // As `compile` does: the cheaper factored form, lowered and optimized.
+            let rev = model.pool.factor_for_evaluation(&rev_roots);
+            let fwd = model.pool.factor_for_evaluation(&fwd_roots);
+            let roots = if model.pool.count_ops(&fwd) < model.pool.count_ops(&rev) {
+                fwd
+            } else {
+                rev
+            };
             let lowered = lower(&model.pool, &roots, &inputs, &inputs[..n_dyn], true)
                 .map_err(|e| e.to_string())?;
             let ops = lowered.program.op_count();

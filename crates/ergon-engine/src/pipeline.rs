@@ -1,6 +1,6 @@
 //! Load, compile and run a model.
 
-use ergon_mech::{Coordinate, Equations, LagrangianSystem, MechError};
+use ergon_mech::{Coordinate, Equations, Gradients, LagrangianSystem, MechError};
 use ergon_model::{Model, SimValues, Values, ValuesError};
 use ergon_solve::{
     integrate_partial, ErrorNorm, Flow, IntegrationError, Method, OdeSystem, Settings, Stats,
@@ -290,6 +290,34 @@ fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
     Some(parts)
 }
 
+/// Of two forms of the same equations, the one whose factored `[M upper triangle, f]` has
+/// fewer operations, with those factored roots.
+fn cheaper(
+    pool: &mut ergon_sym::Pool,
+    first: Equations,
+    second: Option<Equations>,
+) -> (Equations, Vec<ExprId>) {
+    let roots = |eq: &Equations| -> Vec<ExprId> {
+        let n = eq.rhs.len();
+        let mut roots = Vec::with_capacity(n * (n + 1) / 2 + n);
+        for (i, row) in eq.mass.iter().enumerate() {
+            roots.extend_from_slice(&row[i..]);
+        }
+        roots.extend_from_slice(&eq.rhs);
+        roots
+    };
+    let a = pool.factor_for_evaluation(&roots(&first));
+    let Some(second) = second else {
+        return (first, a);
+    };
+    let b = pool.factor_for_evaluation(&roots(&second));
+    if pool.count_ops(&b) < pool.count_ops(&a) {
+        (second, b)
+    } else {
+        (first, a)
+    }
+}
+
 /// Derive and compile a model.
 pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineError> {
     let symbolic = substitute_inputs(&mut model);
@@ -314,13 +342,12 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         };
         EngineError::Mech { error, span }
     })?;
+    // The same equations by forward differentiation, and the form with the smaller factored
+    // program is compiled (see `ergon_mech::Gradients`); `equations` keep its derived form.
+    let forward = ergon_mech::derive_with(&mut model.pool, &system, Gradients::Forward).ok();
+    let (equations, roots) = cheaper(&mut model.pool, equations, forward);
     let init = InitCode::build(&mut model, &equations)?;
     let n = model.coords.len();
-    let mut roots: Vec<ExprId> = Vec::with_capacity(n * (n + 1) / 2 + n);
-    for i in 0..n {
-        roots.extend_from_slice(&equations.mass[i][i..]);
-    }
-    roots.extend_from_slice(&equations.rhs);
     let params: Vec<ExprId> = model.params.iter().map(|p| p.symbol).collect();
     let mut inputs = vec![model.time];
     inputs.extend(model.coords.iter().map(|c| c.q));
@@ -329,8 +356,6 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
     let dynamic: Vec<ExprId> = inputs.clone();
     inputs.extend_from_slice(&params);
     let internal = |e: UnboundSymbol| EngineError::Compile(e.to_string());
-    // Compiled from the factored form (fewer operations); `equations` keep the derived one.
-    let roots = model.pool.factor_for_evaluation(&roots);
     let lowered = lower(&model.pool, &roots, &inputs, &dynamic, true).map_err(internal)?;
 
     // The states' derivatives, after the mass-matrix solve: [t, q, q', q'', s, params].

@@ -96,7 +96,8 @@ pub enum MechError {
     },
 }
 
-/// Derive `M·q'' = f` from the energy statements.
+/// Derive `M·q'' = f` from the energy statements, with the gradients of `L`, `D` and `P` by
+/// reverse mode ([`derive_with`] chooses).
 ///
 /// # Example
 /// ```
@@ -120,6 +121,34 @@ pub enum MechError {
 /// assert_eq!(p.eval(eq.rhs[0], &env).unwrap(), -6.0); // f = -k*x
 /// ```
 pub fn derive(pool: &mut Pool, sys: &LagrangianSystem) -> Result<Equations, MechError> {
+    derive_with(pool, sys, Gradients::Reverse)
+}
+
+/// How [`derive_with`] differentiates `L`, `D` and `P`; the equations are equal either way,
+/// their forms (and what they cost to evaluate) differ.
+///
+/// Reverse mode (one backward sweep per statement, adjoints shared by every coordinate) gives
+/// the smaller form where every term depends on the same few coordinates through long chains
+/// with distinct parameters: the DDTS table compiles to 9,164 instructions instead of 11,926,
+/// a 30-link pendulum with a mass and length per link to 4,186 instead of 11,645. Forward
+/// differentiation per coordinate keeps more factors shared between terms, which factoring
+/// then pulls out, and wins where the parameters are all equal: the pendulum with
+/// m = l = 1 compiles to 1,322 instructions instead of 1,745 at n = 15. `ergon-engine`
+/// derives both and compiles the cheaper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Gradients {
+    /// `∂/∂q_j` one coordinate at a time ([`Pool::diff`]).
+    Forward,
+    /// All coordinates in one sweep ([`Pool::gradient`]).
+    Reverse,
+}
+
+/// [`derive`] with the differentiation chosen.
+pub fn derive_with(
+    pool: &mut Pool,
+    sys: &LagrangianSystem,
+    gradients: Gradients,
+) -> Result<Equations, MechError> {
     let n = sys.coords.len();
     if sys.forces.len() != n {
         return Err(MechError::ForceCount {
@@ -146,6 +175,25 @@ pub fn derive(pool: &mut Pool, sys: &LagrangianSystem) -> Result<Equations, Mech
     }
 
     let zero = pool.zero();
+    let (mass, rhs) = equations(pool, sys, gradients == Gradients::Reverse);
+    for (j, c) in sys.coords.iter().enumerate() {
+        if mass[j].iter().all(|&m| m == zero) {
+            return Err(MechError::NoInertia {
+                coord: c.name.clone(),
+            });
+        }
+    }
+    Ok(Equations { mass, rhs })
+}
+
+/// `M` and `f` of `sys`, with the gradients of `L`, `D` and `P` by reverse mode or forward.
+fn equations(
+    pool: &mut Pool,
+    sys: &LagrangianSystem,
+    reverse: bool,
+) -> (Vec<Vec<ExprId>>, Vec<ExprId>) {
+    let n = sys.coords.len();
+    let zero = pool.zero();
     // d/dt along the motion with q'' = 0: gives (∂p/∂q)·q' + ∂p/∂t.
     let mut dt0 = TimeDerivative::new(
         sys.time,
@@ -153,20 +201,23 @@ pub fn derive(pool: &mut Pool, sys: &LagrangianSystem) -> Result<Equations, Mech
     );
     let mut mass = vec![vec![zero; n]; n];
     let mut rhs = Vec::with_capacity(n);
-    // The gradients by reverse mode (one backward sweep each, adjoints shared by every
-    // coordinate): with forward differentiation per coordinate the dynamics program of the
-    // DDTS table had 11,926 instructions instead of 9,164, that of a 30-link pendulum
-    // 11,645 instead of 4,186.
     let qs: Vec<ExprId> = sys.coords.iter().map(|c| c.q).collect();
     let qds: Vec<ExprId> = sys.coords.iter().map(|c| c.qd).collect();
-    let dl_dq = pool.gradient(sys.lagrangian, &qs);
-    let momenta = pool.gradient(sys.lagrangian, &qds);
-    let dd_dqd = sys.dissipation.map(|d| pool.gradient(d, &qds));
-    let dp_dqd = sys.power.map(|p| pool.gradient(p, &qds));
+    let grad = |pool: &mut Pool, e: ExprId, xs: &[ExprId]| -> Vec<ExprId> {
+        if reverse {
+            pool.gradient(e, xs)
+        } else {
+            xs.iter().map(|&x| pool.diff(e, x)).collect()
+        }
+    };
+    let dl_dq = grad(pool, sys.lagrangian, &qs);
+    let momenta = grad(pool, sys.lagrangian, &qds);
+    let dd_dqd = sys.dissipation.map(|d| grad(pool, d, &qds));
+    let dp_dqd = sys.power.map(|p| grad(pool, p, &qds));
     for j in 0..n {
         let p_j = momenta[j];
-        // Forward here: a row of M by reverse mode came out larger (9,831 against 9,164
-        // instructions for the DDTS table).
+        // Forward in either form: rows of M by reverse mode came out larger (9,831 against
+        // 9,164 instructions for the DDTS table).
         for k in j..n {
             let m = pool.diff(p_j, qds[k]);
             mass[j][k] = m;
@@ -186,14 +237,7 @@ pub fn derive(pool: &mut Pool, sys: &LagrangianSystem) -> Result<Equations, Mech
         }
         rhs.push(pool.sum(&terms));
     }
-    for (j, c) in sys.coords.iter().enumerate() {
-        if mass[j].iter().all(|&m| m == zero) {
-            return Err(MechError::NoInertia {
-                coord: c.name.clone(),
-            });
-        }
-    }
-    Ok(Equations { mass, rhs })
+    (mass, rhs)
 }
 
 fn check_no_acceleration(
