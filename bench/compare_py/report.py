@@ -51,7 +51,7 @@ def markdown(r):
                f"rest), simulation 0–10 s at rtol {r['rtol']:g}, atol {r['atol']:g}; "
                f"time limit {r['limit']:g} s per peer and n")
     out.append("- times are medians of in-process repetitions (runs in brackets where fewer "
-               "than asked; Ergon's simulations of a few milliseconds run up to 25 times); "
+               "than asked; Ergon's simulations of a few milliseconds repeat until they span 1 s, as a peer's runs do); "
                "ratios are peer / Ergon, printed only after the pair's check passed\n")
 
     out.append("## Floors\n")

@@ -6,7 +6,7 @@
 //! ```
 //!
 //! Prints one JSON object on stdout: the medians (over `--repeats` runs; a simulation runs
-//! more often, up to 25 times while the runs take under 0.25 s in all) of load (parse +
+//! more often, up to 400 times until the runs span 1 s) of load (parse +
 //! elaborate), derivation (Lagrange's equations), code generation (lowering + optimisation +
 //! Cranelift JIT), the whole pipeline as `ergon` runs it (`load` + `compile`), a simulation of
 //! `--stop` seconds per method with its final state, a tight reference solution, and `M` and `f`
@@ -365,10 +365,12 @@ fn run(a: &Args) -> Result<String, String> {
     for m in &a.methods {
         let mut times = Vec::new();
         let mut last = None;
-        // A run of a few milliseconds is at the mercy of one scheduler hiccup on a shared
-        // machine: at least `repeats` runs, and more (up to 25) while they take under 0.25 s
-        // in all, so that the median is of many.
-        while times.len() < a.repeats || (times.len() < 25 && times.iter().sum::<f64>() < 0.25) {
+        // A run of a few milliseconds is at the mercy of a burst of load on a shared machine
+        // (bursts of a few tenths of a second were seen to slow every run inside them by
+        // half): at least `repeats` runs, and more (up to 400) until they span 1 s, about
+        // the span of a peer's repetitions, so that the median is over the same stretch of
+        // the machine's time.
+        while times.len() < a.repeats || (times.len() < 400 && times.iter().sum::<f64>() < 1.0) {
             let (s, method) = simulate(&compiled, m, a.rtol, a.atol)?;
             times.push(s.seconds);
             last = Some((s, method));

@@ -225,16 +225,20 @@ impl MechSystem {
         if self.solved {
             return Ok(());
         }
-        self.check_finite()?;
         self.qdd
             .copy_from_slice(&self.outputs[self.n_mass..self.n_mass + n]);
         if n == 0 {
-            return Ok(());
+            return self.check_finite();
         }
         let solved = self
             .solver
             .solve(&self.outputs[..self.n_mass], &mut self.qdd);
         self.solved = solved.is_ok();
+        if solved.is_err() {
+            // The solver refuses a NaN or an infinity in M or f (as a singular matrix): name
+            // the entry. Scanning only after a refusal keeps the scan out of every solve.
+            self.check_finite()?;
+        }
         solved.map_err(|e| SystemError {
                 message: match e {
                     LinearError::Singular => "the mass matrix is singular".to_string(),

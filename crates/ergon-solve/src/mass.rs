@@ -283,6 +283,10 @@ fn factor_packed(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64])
     fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20)
 }
 
+/// A square work array on a cache-line boundary.
+#[repr(C, align(64))]
+struct Aligned<const N: usize>([[f64; N]; N]);
+
 /// [`ldl_packed_dyn`] for a fixed n, on a square array: every index is then provably in
 /// bounds and every loop bound a constant, so the compiler drops the checks and unrolls.
 fn ldl_packed<const N: usize>(m_upper: &[f64], u: &mut [f64], inv_diag: &mut [f64]) -> bool {
@@ -293,7 +297,11 @@ fn ldl_packed<const N: usize>(m_upper: &[f64], u: &mut [f64], inv_diag: &mut [f6
     ) else {
         return false;
     };
-    let mut w = [[0.0_f64; N]; N];
+    // On a cache-line boundary: where the stack put it decided the speed of the row updates
+    // (vector loads and stores that straddle two lines), so the same binary ran 50 % slower
+    // in one process than in the next.
+    let mut cell = Aligned([[0.0_f64; N]; N]);
+    let w = &mut cell.0;
     let mut at = 0;
     for (i, wi) in w.iter_mut().enumerate() {
         wi[i..].copy_from_slice(&m_upper[at..at + N - i]);
