@@ -371,3 +371,71 @@ fn vertical_step_velocity_strokes_out_with_the_report_message() {
     let s = last[column(&run.columns, &format!("s[{n}]"))];
     assert!((s - 40.0).abs() < 1e-6, "stroke {s}");
 }
+
+/// The Y column over 0.5 s with the model text given and `--set` values.
+fn y_history(text: &str, sets: &[(&str, f64)]) -> Vec<f64> {
+    let c = ddts_common::compile_text(text);
+    let (values, _, method, settings) = c.prepare(&ddts_common::set(sets)).expect("prepares");
+    let short = Settings {
+        t1: 0.5,
+        ..settings
+    };
+    let run = c.run_with(&values, &short, method);
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    let y = column(&run.columns, "Y");
+    run.rows.iter().map(|r| r[y]).collect()
+}
+
+#[test]
+fn the_optional_guards_of_section_5_act_only_when_reached() {
+    // §5's valve saturation, relief valve and pressure floor are consts, off by default.
+    // Switched on with limits the run never reaches, each gives the same run (to rounding:
+    // an `if` keeps its branches out of the factoring); with limits it reaches, the table
+    // moves differently.
+    let base = ddts_common::source();
+    let reference = y_history(&base, &[]);
+    for (flag, far, near) in [
+        ("QSAT", ("Q0MAX", 1e6), ("Q0MAX", 0.5)),
+        ("RELIEF", ("PRELIEF", 1e6), ("PRELIEF", 1300.0)),
+        ("PFLOOR", ("PV", -1e6), ("PV", 1250.0)),
+    ] {
+        let text = base.replacen(&format!("{flag} = 0"), &format!("{flag} = 1"), 1);
+        assert_ne!(text, base, "the model declares `{flag} = 0`");
+        let differs = |ys: &[f64]| {
+            ys.iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        };
+        let same = differs(&y_history(&text, &[far]));
+        assert!(same < 1e-9, "{flag} with {far:?} changes Y by {same:e}");
+        let change = differs(&y_history(&text, &[near]));
+        assert!(
+            change > 1e-4,
+            "{flag} with {near:?} changes Y by only {change:e}"
+        );
+    }
+}
+
+#[test]
+fn without_the_lag_the_pressure_feedback_is_the_limit_of_a_fast_lag() {
+    // §6: OMEGPF1 <= 0 means no lag: the limit of a lag 100 times faster than the sample's
+    // (the difference shrinks with the lag's time constant, to about 1 %). (OMEGPF2 <= 0,
+    // static pressure feedback, is no limit of the washout: a washout removes the static
+    // load pressure whatever its break frequency; `e` then reads the lag itself.)
+    let base = ddts_common::source();
+    let run = |sets: &[(&str, f64)]| y_history(&base, sets);
+    let gap = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    let (filtered, no_lag) = (run(&[]), run(&[("OMEGPF1", 0.0)]));
+    let fast_lag = run(&[("OMEGPF1", 3e4)]);
+    let (g1, g0) = (gap(&fast_lag, &no_lag), gap(&filtered, &no_lag));
+    assert!(g1 < 3e-2 * g0, "no lag: {g1:e} against {g0:e}");
+    // Static feedback holds the gravity load pressure in the loop: the table moves
+    // differently.
+    assert!(gap(&run(&[("OMEGPF2", 0.0)]), &filtered) > 1e-3);
+}

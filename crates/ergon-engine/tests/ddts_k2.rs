@@ -142,3 +142,80 @@ fn without_the_null_bias_the_table_settles_by_the_null_shift() {
         "{before} -> {err}"
     );
 }
+
+/// The locked-valve table modes (Hz) of a model text, sorted.
+fn table_modes(text: &str) -> Vec<f64> {
+    let mut c = compile_text(text);
+    let lin = c
+        .linearize(&set(&[("KG", 0.0), ("FF", 0.0)]), None)
+        .expect("the INITIL point and its linearization");
+    let mut hz: Vec<f64> = lin
+        .oscillations
+        .iter()
+        .map(|o| o.natural_hz)
+        .filter(|&f| f > 5.0 && f < 30.0)
+        .collect();
+    hz.sort_by(f64::total_cmp);
+    hz
+}
+
+#[test]
+fn the_1_2_3_euler_sequence_gives_the_same_table_modes() {
+    // MODEL.md §2's alternative (`const EULER = 123`): the angles mean rotations about other
+    // axes, the physics is the same, so at the neutral pose (all angles zero) the modes are.
+    let base = source();
+    let alt = base.replace("const EULER = 231", "const EULER = 123");
+    assert_ne!(alt, base, "the model declares `const EULER = 231`");
+    let (a, b) = (table_modes(&base), table_modes(&alt));
+    assert_eq!(a.len(), 6, "{a:?}");
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            (x / y - 1.0).abs() < 1e-9,
+            "2-3-1 {a:?} against 1-2-3 {b:?}"
+        );
+    }
+}
+
+#[test]
+fn the_uniform_sine_bending_model_gives_the_18_hz_mode_of_model_section_4_8() {
+    // MODEL.md §4.8 (`const BENDING = 1`): k_e = 6560 lb/in, MQ = 0.515, ω_e = 112.9 rad/s
+    // (18.0 Hz) in the sample, against 40.1 Hz for the default shape. The six bending pairs
+    // that are not coupled to the table sit at ω_e itself.
+    let text = source().replace("const BENDING = 0", "const BENDING = 1");
+    assert_ne!(text, source(), "the model declares `const BENDING = 0`");
+    let mut c = compile_text(&text);
+    let lin = c
+        .linearize(&set(&[("KG", 0.0), ("FF", 0.0)]), None)
+        .expect("the INITIL point and its linearization");
+    let want = 112.9 / std::f64::consts::TAU;
+    let at_omega_e = lin
+        .oscillations
+        .iter()
+        .filter(|o| (o.natural_hz / want - 1.0).abs() < 1e-3)
+        .count();
+    let hz: Vec<f64> = lin.oscillations.iter().map(|o| o.natural_hz).collect();
+    assert_eq!(at_omega_e, 6, "bending modes near {want} Hz: {hz:?}");
+}
+
+#[test]
+fn p_delta_softens_the_bending_stiffness_by_about_0_4_percent() {
+    // MODEL.md §4.7 (`const PDELTA = 1`): k_e,eff = k_e − FP·L/(LC·a) under compression,
+    // "about 0.4 % in the sample"; the bending frequencies fall by half of that.
+    let lowest_bending = |text: &str| {
+        let mut c = compile_text(text);
+        let lin = c
+            .linearize(&set(&[("KG", 0.0), ("FF", 0.0)]), None)
+            .expect("the INITIL point and its linearization");
+        lin.oscillations
+            .iter()
+            .map(|o| o.natural_hz)
+            .filter(|&f| f > 30.0)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let base = source();
+    let soft = base.replace("const PDELTA = 0", "const PDELTA = 1");
+    assert_ne!(soft, base, "the model declares `const PDELTA = 0`");
+    let ratio = (lowest_bending(&soft) / lowest_bending(&base)).powi(2);
+    eprintln!("k_e,eff / k_e = {ratio:.5}");
+    assert!((0.993..0.999).contains(&ratio), "stiffness ratio {ratio}");
+}

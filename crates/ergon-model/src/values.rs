@@ -65,7 +65,7 @@ pub enum ValuesError {
     },
     /// `--set` changes a structural parameter (one that fixed the size of a family or a
     /// subscript) after elaboration; it must be given to [`crate::elaborate_with`] instead.
-    #[error("`--set {name}={value}`: `{name}` sets the size of the model (it was {was} when the model was built); it must be given before elaboration")]
+    #[error("`--set {name}={value}`: `{name}` is fixed when the model is elaborated (a size or a `const`; it was {was} when the model was built); it must be given before elaboration")]
     Structural {
         /// The parameter.
         name: String,
@@ -115,6 +115,7 @@ impl Model {
             }
             let base = name.strip_suffix('\'').unwrap_or(name);
             let known = self.params.iter().any(|p| &p.name == name)
+                || self.structural.iter().any(|(n, _)| n == name)
                 || self.coords.iter().any(|c| c.name == base)
                 || self.states.iter().any(|s| &s.name == name);
             if !known {

@@ -96,7 +96,7 @@ pub fn check_names(
             return Err(SweepError::BadName {
                 name: name.clone(),
                 why: format!(
-                    "`{name}` sets the size of the model (it is {was}); sweeping it needs a new derivation per case, which `ergon sweep` does not do: run `ergon run --set {name}=...` once per value"
+                    "`{name}` is fixed when the model is elaborated (a size or a `const`; it is {was}); sweeping it needs a new derivation per case, which `ergon sweep` does not do: run `ergon run --set {name}=...` once per value"
                 ),
             });
         }

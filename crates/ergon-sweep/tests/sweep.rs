@@ -239,8 +239,9 @@ V = 1/2*k*sum(x[i]^2 for i in 1..n)
     let base = RunOptions::default();
     let e = run_sweep(&spec_for(&compiled, &cs, &base), |_| {}).unwrap_err();
     assert!(
-        e.to_string()
-            .starts_with("--param n: `n` sets the size of the model (it is 2)"),
+        e.to_string().starts_with(
+            "--param n: `n` is fixed when the model is elaborated (a size or a `const`; it is 2)"
+        ),
         "{e}"
     );
 }

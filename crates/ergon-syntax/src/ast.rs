@@ -376,6 +376,9 @@ pub enum StmtKind {
     Title(String),
     /// `param a = 1 [unit], b = 2`.
     Param(Vec<ParamItem>),
+    /// `const EULER = 231`: constants fixed when the model is elaborated (an `if` on them
+    /// chooses its branch then; `--set` of one elaborates the model again).
+    Const(Vec<ParamItem>),
     /// `coord q = 1, q' = 0`.
     Coord(Vec<CoordItem>),
     /// `let NAME = EXPR`.

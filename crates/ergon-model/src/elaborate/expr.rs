@@ -73,7 +73,13 @@ impl Elaborator<'_> {
                 // A condition that folds to a constant (on loop variables, say) chooses its
                 // branch now, so that `if i == 1 then 0 else x[i-1]` never reads `x[0]`.
                 if let Some(n) = self.pool.as_number(c) {
-                    let branch = if n.is_zero() { otherwise } else { then };
+                    let (branch, dropped) = if n.is_zero() {
+                        (otherwise, then)
+                    } else {
+                        (then, otherwise)
+                    };
+                    // The parameters of an option that is off are not "never used".
+                    names_in(dropped, &mut self.dropped_names);
                     let v = self.value(branch, ctx)?;
                     return self.numeric(branch, "`if`").then_some(v);
                 }
@@ -308,5 +314,42 @@ impl Elaborator<'_> {
             format!("`{name}` takes {want}, but {given} {verb} given"),
             format!("expected {want}"),
         );
+    }
+}
+
+/// Every name written in `e` (without elaborating it).
+fn names_in(e: &Expr, out: &mut HashSet<String>) {
+    match &e.kind {
+        ExprKind::Name { ident, .. } => {
+            out.insert(ident.name.clone());
+        }
+        ExprKind::Index { ident, indices } => {
+            out.insert(ident.name.clone());
+            indices.iter().for_each(|i| names_in(i, out));
+        }
+        ExprKind::Vector(items) => items.iter().for_each(|i| names_in(i, out)),
+        ExprKind::Deriv { arg, .. } | ExprKind::Unary { arg, .. } => names_in(arg, out),
+        ExprKind::For { body, loops } => {
+            names_in(body, out);
+            for l in loops {
+                names_in(&l.start, out);
+                names_in(&l.end, out);
+            }
+        }
+        ExprKind::Binary { lhs, rhs, .. } => {
+            names_in(lhs, out);
+            names_in(rhs, out);
+        }
+        ExprKind::Call { args, .. } => args.iter().for_each(|a| names_in(a, out)),
+        ExprKind::If {
+            cond,
+            then,
+            otherwise,
+        } => {
+            names_in(cond, out);
+            names_in(then, out);
+            names_in(otherwise, out);
+        }
+        ExprKind::Number { .. } | ExprKind::Str(_) => {}
     }
 }

@@ -3,7 +3,7 @@
 //! definitions and inputs named `x[1]`, `K[1,2]`.
 
 use ergon_sym::ExprId;
-use ergon_syntax::{Expr, FamilyHead, Ident, Span};
+use ergon_syntax::{Expr, FamilyHead, Ident, ParamItem, Span};
 
 use super::ranges::{element_name, index_tuples};
 use super::{label, range_text, Binding, Ctx, Elaborator, Fam};
@@ -553,6 +553,47 @@ impl Elaborator<'_> {
             .collect()
     }
 
+    /// `const NAME = EXPR`: a number fixed now (with its `--set` override), used as that
+    /// number everywhere, so an `if` on it chooses its branch at elaboration. The
+    /// parameters it is computed from become structural.
+    pub(super) fn const_item(&mut self, item: &ParamItem) {
+        let name = &item.name;
+        let Some(()) = self.declare(&name.name, name.span, "constant") else {
+            return;
+        };
+        let failed = |el: &mut Self| {
+            el.scope
+                .insert(name.name.clone(), (Binding::Failed, name.span));
+        };
+        let Some(value) = self.value(&item.value, Ctx::Constant) else {
+            return failed(self);
+        };
+        let Some(e) = value.as_scalar() else {
+            self.error(
+                item.value.span,
+                format!("the constant `{}` must be a number", name.name),
+                "not a number",
+            );
+            return failed(self);
+        };
+        self.mark_structural(e);
+        let env = |s: ExprId| self.param_values.get(&s).copied();
+        let v = self
+            .override_of(&name.name, None)
+            .unwrap_or_else(|| self.pool.eval(e, &env).unwrap_or(f64::NAN));
+        if !v.is_finite() {
+            self.error(
+                item.value.span,
+                format!("the constant `{}` is not a finite number", name.name),
+                "not a finite number",
+            );
+            return failed(self);
+        }
+        self.consts.push((name.name.clone(), v));
+        self.scope
+            .insert(name.name.clone(), (Binding::Const(v), name.span));
+    }
+
     /// Structural parameters and the values they had.
     pub(super) fn structural_list(&self) -> Vec<(String, f64)> {
         let mut idx: Vec<usize> = self.structural.iter().copied().collect();
@@ -568,6 +609,7 @@ impl Elaborator<'_> {
                         .unwrap_or(f64::NAN),
                 )
             })
+            .chain(self.consts.iter().cloned())
             .collect()
     }
 }

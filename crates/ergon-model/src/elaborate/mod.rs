@@ -57,6 +57,8 @@ const SETTINGS: &[&str] = &[
 #[derive(Clone, Copy, Debug)]
 enum Binding {
     Param(usize),
+    /// A `const`: its value is used as a number everywhere.
+    Const(f64),
     Coord(usize),
     Let(usize),
     /// A definition whose value had an error: uses of it are not reported again.
@@ -128,6 +130,10 @@ struct Elaborator<'a> {
     param_values: HashMap<ExprId, f64>,
     /// Parameters whose value fixed a range or an index.
     structural: HashSet<usize>,
+    /// The `const`s and their values (structural too: fixed at elaboration).
+    consts: Vec<(String, f64)>,
+    /// Names written in the branches that a constant `if` condition dropped.
+    dropped_names: HashSet<String>,
     inputs: Vec<Input>,
     opts: ElabOptions,
     /// Loop iterations and family elements so far (see `ranges::spend`).
@@ -174,6 +180,8 @@ pub fn elaborate_with(
         fams: Vec::new(),
         param_values: HashMap::new(),
         structural: HashSet::new(),
+        consts: Vec::new(),
+        dropped_names: HashSet::new(),
         inputs: Vec::new(),
         opts: opts.clone(),
         expansion: 0,
@@ -247,6 +255,11 @@ impl Elaborator<'_> {
                             item.name.name.clone(),
                             (Binding::Param(idx), item.name.span),
                         );
+                    }
+                }
+                StmtKind::Const(items) => {
+                    for item in items {
+                        self.const_item(item);
                     }
                 }
                 StmtKind::ParamFamily { head, value, unit } => {
@@ -847,6 +860,8 @@ impl Model {
             fams: Vec::new(),
             param_values: HashMap::new(),
             structural: HashSet::new(),
+            consts: Vec::new(),
+            dropped_names: HashSet::new(),
             inputs: self.inputs.clone(),
             opts: ElabOptions::default(),
             expansion: 0,

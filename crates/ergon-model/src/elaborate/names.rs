@@ -103,6 +103,21 @@ impl Elaborator<'_> {
                 }
                 return Some(self.params[i].symbol);
             }
+            Binding::Const(v) => {
+                if primes > 0 {
+                    self.error(
+                        span,
+                        format!("`{name}` is a constant: it has no time derivative"),
+                        "a constant",
+                    );
+                    return None;
+                }
+                return Some(if v.fract() == 0.0 && v.abs() < 9e15 {
+                    self.pool.int(v as i64)
+                } else {
+                    self.pool.num(v)
+                });
+            }
             Binding::Pi => {
                 if primes > 0 {
                     self.error(

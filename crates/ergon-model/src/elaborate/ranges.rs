@@ -90,7 +90,7 @@ impl Elaborator<'_> {
         Some(v as i64)
     }
 
-    fn mark_structural(&mut self, e: ExprId) {
+    pub(super) fn mark_structural(&mut self, e: ExprId) {
         let mut stack = self.pool.free_symbols(e);
         while let Some(s) = stack.pop() {
             if let Some(i) = self.params.iter().position(|p| p.symbol == s) {

@@ -37,6 +37,12 @@ impl Elaborator<'_> {
         for &i in &self.structural {
             used.insert(self.params[i].symbol);
         }
+        for p in &self.params {
+            let base = p.name.split('[').next().unwrap_or(&p.name);
+            if self.dropped_names.contains(base) {
+                used.insert(p.symbol);
+            }
+        }
         // A family is reported once, and only when none of its elements is used (a table
         // need not be used in full).
         let mut in_family: HashMap<usize, usize> = HashMap::new();

@@ -26,8 +26,9 @@ pub(crate) type PResult<T> = Result<T, Fail>;
 /// More errors than this are noise (typically a binary or wrong file).
 const MAX_ERRORS: usize = 50;
 
-const STMT_KEYWORDS: [&str; 11] = [
-    "title", "param", "coord", "let", "sim", "output", "input", "state", "init", "when", "sweep",
+const STMT_KEYWORDS: [&str; 12] = [
+    "title", "param", "const", "coord", "let", "sim", "output", "input", "state", "init", "when",
+    "sweep",
 ];
 /// `for` and `in` write loops: `sum(x[i] for i in 1..n)`, `F(x[i]) = ... for i in 1..n`.
 const EXPR_KEYWORDS: [&str; 8] = ["if", "then", "else", "and", "or", "not", "for", "in"];

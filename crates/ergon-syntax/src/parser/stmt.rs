@@ -52,6 +52,7 @@ impl Parser<'_> {
         Ok(match &self.tok.kind {
             Tok::Ident => match word {
                 "title" => (self.title()?, head),
+                "const" => (self.const_stmt()?, head),
                 "sim" => (self.keyword_items(Self::setting)?, head),
                 "let" => (self.let_stmt()?, head),
                 "input" => (self.input_stmt()?, head),
@@ -276,6 +277,25 @@ impl Parser<'_> {
             help
         };
         self.expected(format!("expected `=` after `{lhs}`"), help.as_deref())
+    }
+
+    /// `const NAME = EXPR [unit], ...`.
+    fn const_stmt(&mut self) -> PResult<StmtKind> {
+        self.advance();
+        let mut items = vec![self.const_item()?];
+        while self.at(&Tok::Comma) {
+            self.advance();
+            items.push(self.const_item()?);
+        }
+        Ok(StmtKind::Const(items))
+    }
+
+    fn const_item(&mut self) -> PResult<ParamItem> {
+        let name = self.defined_name("a constant name")?;
+        self.assign(name.span)?;
+        let value = self.expr()?;
+        let unit = self.unit()?;
+        Ok(ParamItem { name, value, unit })
     }
 
     fn param_item(&mut self) -> PResult<Item<ParamItem>> {
