@@ -86,6 +86,9 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
         let _ = ergon_output::write_listing(&mut lock, &table, &format);
         let _ = lock.flush();
     }
+    for w in &run.warnings {
+        eprintln!("{}", warning_line(w));
+    }
     if let Some((at, message)) = &run.stopped {
         // A stop is the model's own ending (DDTS aborts a case this way), not a failure.
         eprintln!("note: stopped at t = {at}: {message}");
@@ -233,4 +236,12 @@ fn write_incomplete(
         sink.push(r)?;
     }
     sink.finish_incomplete(reason)
+}
+
+/// `warning: at t = 0.25: MESSAGE` for a `warn` event, with how often it fired after.
+pub fn warning_line(w: &ergon_engine::Warning) -> String {
+    match w.count {
+        1 => format!("warning: at t = {}: {}", w.t, w.message),
+        n => format!("warning: at t = {}: {} ({n} times in all)", w.t, w.message),
+    }
 }

@@ -23,6 +23,11 @@ enum Action {
         pieces: Vec<MessagePiece>,
         first: usize,
     },
+    /// A message to report, as for `Stop`; the run goes on.
+    Warn {
+        pieces: Vec<MessagePiece>,
+        first: usize,
+    },
     /// `(state index, output index)` of each reset.
     Set(Vec<(usize, usize)>),
 }
@@ -52,15 +57,16 @@ impl EventCode {
         let mut actions = Vec::with_capacity(ne);
         for e in &model.events {
             match &e.action {
-                EventAction::Stop(pieces) => {
+                EventAction::Stop(pieces) | EventAction::Warn(pieces) => {
                     let first = roots.len();
                     roots.extend(pieces.iter().filter_map(|p| match p {
                         MessagePiece::Value(v, _) => Some(*v),
                         MessagePiece::Text(_) => None,
                     }));
-                    actions.push(Action::Stop {
-                        pieces: pieces.clone(),
-                        first,
+                    let pieces = pieces.clone();
+                    actions.push(match e.action {
+                        EventAction::Warn(_) => Action::Warn { pieces, first },
+                        _ => Action::Stop { pieces, first },
                     });
                 }
                 EventAction::Set(resets) => {
@@ -114,6 +120,21 @@ pub(crate) struct EventPart {
     initialized: bool,
     /// The time and message of the stop that ended the run.
     pub stopped: Option<(f64, String)>,
+    /// The `warn` events that fired: per event, the first time, its message and how often.
+    pub warnings: Vec<Warning>,
+}
+
+/// A `warn` event that fired during a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Warning {
+    /// The first time it fired.
+    pub t: f64,
+    /// Its message, with the values of that first time.
+    pub message: String,
+    /// How many times it fired.
+    pub count: u32,
+    /// Which event (index in the model's events).
+    event: usize,
 }
 
 impl EventPart {
@@ -130,6 +151,7 @@ impl EventPart {
             holds: vec![false; code.len()],
             initialized: false,
             stopped: None,
+            warnings: Vec::new(),
             eval,
             inputs,
             code,
@@ -206,6 +228,25 @@ impl EventPart {
                 }
                 Action::Set(pairs) => {
                     sets.extend(pairs.iter().map(|&(i, o)| (i, self.outputs[o])));
+                }
+                Action::Warn { pieces, first } => {
+                    match self.warnings.iter_mut().find(|w| w.event == k) {
+                        Some(w) => w.count += 1,
+                        None => {
+                            let count = pieces
+                                .iter()
+                                .filter(|p| matches!(p, MessagePiece::Value(..)))
+                                .count();
+                            let message =
+                                render_message(pieces, &self.outputs[*first..first + count]);
+                            self.warnings.push(Warning {
+                                t,
+                                message,
+                                count: 1,
+                                event: k,
+                            });
+                        }
+                    }
                 }
             }
         }

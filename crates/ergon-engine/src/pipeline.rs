@@ -274,7 +274,7 @@ fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
         sub(&mut ev.condition);
         sub(&mut ev.guard);
         match &mut ev.action {
-            ergon_model::EventAction::Stop(pieces) => {
+            ergon_model::EventAction::Stop(pieces) | ergon_model::EventAction::Warn(pieces) => {
                 for p in pieces {
                     if let ergon_model::MessagePiece::Value(e, _) = p {
                         sub(e);
@@ -503,6 +503,8 @@ pub struct Run {
     /// Set when a `stop` event ended the run: its time and message. The run succeeded, and
     /// its rows end at that time.
     pub stopped: Option<(f64, String)>,
+    /// The `warn` events that fired (the run went on).
+    pub warnings: Vec<crate::Warning>,
 }
 
 impl Compiled {
@@ -737,6 +739,7 @@ impl Compiled {
         let notices = method.notice().into_iter().collect();
         let failure = result.err().map(|e| self.describe_failure(&e, &mut sys));
         let stopped = sys.stopped().cloned();
+        let warnings = sys.warnings().to_vec();
         Run {
             columns,
             rows,
@@ -745,6 +748,7 @@ impl Compiled {
             notices,
             failure,
             stopped,
+            warnings,
         }
     }
 

@@ -183,6 +183,11 @@ impl MechSystem {
         self.events.as_ref().and_then(|e| e.stopped.as_ref())
     }
 
+    /// The `warn` events that fired in the last run.
+    pub fn warnings(&self) -> &[crate::Warning] {
+        self.events.as_ref().map_or(&[], |e| &e.warnings)
+    }
+
     /// Acts on the events whose conditions hold at the initial point (they fire at the
     /// start): resets change `y`; returns [`Flow::Stop`] for a stop.
     pub fn initial_events(&mut self, t: f64, y: &mut [f64]) -> Flow {

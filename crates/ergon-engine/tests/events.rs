@@ -302,3 +302,29 @@ output x, x'
         .fold(0.0, f64::max);
     assert!(worst < 1e-6, "dopri5 and rodas differ by {worst:e}");
 }
+
+#[test]
+fn a_warning_reports_its_first_crossing_and_the_run_goes_on() {
+    // x = cos(t) goes negative at pi/2 and again at 5*pi/2 within 10 s.
+    let run = run_src(
+        "param k = 1
+coord x = 1, x' = 0
+T = 1/2*x'^2
+V = 1/2*k*x^2
+when x < 0: warn \"x went negative with x' = {x':.3}\"
+sim stop = 10, print = 1, rtol = 1e-10
+output x
+",
+    );
+    assert!(run.stopped.is_none());
+    assert_eq!(run.rows.last().unwrap()[0], 10.0);
+    assert_eq!(run.warnings.len(), 1);
+    let w = &run.warnings[0];
+    assert!(
+        (w.t - std::f64::consts::FRAC_PI_2).abs() < 1e-8,
+        "first at {}",
+        w.t
+    );
+    assert_eq!(w.message, "x went negative with x' = -1.000");
+    assert_eq!(w.count, 2);
+}

@@ -26,6 +26,8 @@ pub struct Event {
 pub enum EventAction {
     /// End the run with this message.
     Stop(Vec<MessagePiece>),
+    /// Report this message and go on.
+    Warn(Vec<MessagePiece>),
     /// Reset coordinates, velocities or states, every new value computed from the values
     /// just before the event.
     Set(Vec<Reset>),
@@ -92,10 +94,12 @@ impl Event {
     pub fn roots(&self) -> Vec<ExprId> {
         let mut v = vec![self.condition, self.guard];
         match &self.action {
-            EventAction::Stop(pieces) => v.extend(pieces.iter().filter_map(|p| match p {
-                MessagePiece::Value(e, _) => Some(*e),
-                MessagePiece::Text(_) => None,
-            })),
+            EventAction::Stop(pieces) | EventAction::Warn(pieces) => {
+                v.extend(pieces.iter().filter_map(|p| match p {
+                    MessagePiece::Value(e, _) => Some(*e),
+                    MessagePiece::Text(_) => None,
+                }))
+            }
             EventAction::Set(resets) => v.extend(resets.iter().map(|r| r.value)),
         }
         v

@@ -250,7 +250,16 @@ fn simulate(spec: &SweepSpec<'_>, case: &Case, report: &mut CaseReport) {
             report.status = Status::Stopped;
             report.message = message.clone();
         }
-        (None, None) => report.status = Status::Ok,
+        (None, None) => {
+            report.status = Status::Ok;
+            // The model's `warn` events: the case is fine, the message says what happened.
+            let warnings: Vec<String> = run
+                .warnings
+                .iter()
+                .map(|w| format!("t = {}: {} ({} times)", w.t, w.message, w.count))
+                .collect();
+            report.message = warnings.join("; ");
+        }
     }
     // A run cut short has no steady state to fit.
     if let (Some(plan), Some(omega), Status::Ok) = (spec.response, report.omega, report.status) {

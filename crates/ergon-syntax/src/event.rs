@@ -22,6 +22,8 @@ pub struct When {
 pub enum EventAction {
     /// `stop "message"`: end the run with the message.
     Stop(Message),
+    /// `warn "message"`: report the message and go on.
+    Warn(Message),
     /// `set x = EXPR, x' = EXPR`: reset coordinates, velocities or states.
     Set(Vec<Assignment>),
 }

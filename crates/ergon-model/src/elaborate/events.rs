@@ -3,7 +3,7 @@
 //! targets of `set`. A looped event becomes one [`Event`] per element.
 
 use ergon_sym::{CmpOp, ExprId, Func, Node};
-use ergon_syntax::{EventAction as SynAction, Expr, MessagePart, Span, When};
+use ergon_syntax::{EventAction as SynAction, Expr, Message, MessagePart, Span, When};
 
 use super::{Binding, Ctx, Elaborator};
 use crate::event::{Event, EventAction, MessagePiece, Reset, ResetTarget};
@@ -80,33 +80,8 @@ impl Elaborator<'_> {
             return None;
         }
         let action = match &w.action {
-            SynAction::Stop(m) => {
-                let mut pieces = Vec::new();
-                for part in &m.parts {
-                    match part {
-                        MessagePart::Text(s) => pieces.push(MessagePiece::Text(s.clone())),
-                        MessagePart::Value { expr, format, span } => {
-                            let e = self.expr(expr, Ctx::Dynamic)?;
-                            if self.is_bool(expr) {
-                                self.error(
-                                    *span,
-                                    "a message shows numbers, not conditions",
-                                    "this is a condition",
-                                );
-                                return None;
-                            }
-                            self.no_derived_values(e, expr.span, "a message")?;
-                            // Loop indices and constants are written now.
-                            let folded = self.pool.as_number(e).map(|n| n.to_f64());
-                            match folded {
-                                Some(x) => pieces.push(MessagePiece::Text(format.apply(x))),
-                                None => pieces.push(MessagePiece::Value(e, *format)),
-                            }
-                        }
-                    }
-                }
-                EventAction::Stop(merge_text(pieces))
-            }
+            SynAction::Stop(m) => EventAction::Stop(self.message_pieces(m)?),
+            SynAction::Warn(m) => EventAction::Warn(self.message_pieces(m)?),
             SynAction::Set(items) => {
                 let mut resets: Vec<(Reset, Span)> = Vec::new();
                 for item in items {
@@ -261,6 +236,36 @@ impl Elaborator<'_> {
             "an event sets positions, velocities (`x'`) and states".into()
         });
         None
+    }
+
+    /// The pieces of an event's message: text, and values (loop indices and constants
+    /// written in now).
+    fn message_pieces(&mut self, m: &Message) -> Option<Vec<MessagePiece>> {
+        let mut pieces = Vec::new();
+        for part in &m.parts {
+            match part {
+                MessagePart::Text(s) => pieces.push(MessagePiece::Text(s.clone())),
+                MessagePart::Value { expr, format, span } => {
+                    let e = self.expr(expr, Ctx::Dynamic)?;
+                    if self.is_bool(expr) {
+                        self.error(
+                            *span,
+                            "a message shows numbers, not conditions",
+                            "this is a condition",
+                        );
+                        return None;
+                    }
+                    self.no_derived_values(e, expr.span, "a message")?;
+                    // Loop indices and constants are written now.
+                    let folded = self.pool.as_number(e).map(|n| n.to_f64());
+                    match folded {
+                        Some(x) => pieces.push(MessagePiece::Text(format.apply(x))),
+                        None => pieces.push(MessagePiece::Value(e, *format)),
+                    }
+                }
+            }
+        }
+        Some(merge_text(pieces))
     }
 }
 

@@ -33,6 +33,9 @@ impl Parser<'_> {
         let action = if self.at_word("stop") {
             self.advance();
             EventAction::Stop(self.message()?)
+        } else if self.at_word("warn") {
+            self.advance();
+            EventAction::Warn(self.message()?)
         } else if self.at_word("set") {
             self.advance();
             let mut items = vec![self.assignment()?];
@@ -42,7 +45,10 @@ impl Parser<'_> {
             }
             EventAction::Set(items)
         } else {
-            return self.expected("expected `stop` or `set` after `:`", Some(WHEN_FORMS));
+            return self.expected(
+                "expected `stop`, `warn` or `set` after `:`",
+                Some(WHEN_FORMS),
+            );
         };
         if self.at_word("for") {
             self.push(
