@@ -91,44 +91,30 @@ impl Elaborator<'_> {
                 return None;
             }
         }
+        // A parameter, a constant and `pi` have no time derivative.
+        let constant = match binding {
+            Binding::Param(_) => Some(format!("`{name}` is a parameter")),
+            Binding::Const(_) | Binding::Pi => Some(format!("`{name}` is a constant")),
+            _ => None,
+        };
+        if let (Some(what), true) = (constant, primes > 0) {
+            self.error(
+                span,
+                format!("{what}: it has no time derivative"),
+                "a constant",
+            );
+            return None;
+        }
         let base = match binding {
-            Binding::Param(i) => {
-                if primes > 0 {
-                    self.error(
-                        span,
-                        format!("`{name}` is a parameter: it has no time derivative"),
-                        "a constant",
-                    );
-                    return None;
-                }
-                return Some(self.params[i].symbol);
-            }
+            Binding::Param(i) => return Some(self.params[i].symbol),
             Binding::Const(v) => {
-                if primes > 0 {
-                    self.error(
-                        span,
-                        format!("`{name}` is a constant: it has no time derivative"),
-                        "a constant",
-                    );
-                    return None;
-                }
                 return Some(if v.fract() == 0.0 && v.abs() < 9e15 {
                     self.pool.int(v as i64)
                 } else {
                     self.pool.num(v)
                 });
             }
-            Binding::Pi => {
-                if primes > 0 {
-                    self.error(
-                        span,
-                        "`pi` is a constant: it has no time derivative",
-                        "a constant",
-                    );
-                    return None;
-                }
-                return Some(self.pool.num(std::f64::consts::PI));
-            }
+            Binding::Pi => return Some(self.pool.num(std::f64::consts::PI)),
             Binding::Time => {
                 if primes > 0 {
                     self.error(span, "the time derivative of `t` is 1; write 1", "here");

@@ -5,6 +5,7 @@ use crate::error::IntegrationError;
 use crate::rk::eval_rhs;
 use crate::settings::Flow;
 use crate::switching::{locate, Crossing};
+use crate::system::OdeSystem;
 
 /// Switches that advance time by less than this fraction of the run count as chattering.
 const CHATTER_ADVANCE: f64 = 1e-9;
@@ -95,24 +96,15 @@ impl Run<'_> {
         let Some(rk) = self.stepper.explicit() else {
             return Ok(None);
         };
-        let mut ga = self.g_cur.clone();
-        let mut gb = self.g_new.clone();
         let mut ybuf = vec![0.0; self.y.len()];
         let y0 = &self.y;
-        let sys = &mut *self.sys;
-        let cross = locate(
-            |t, g| {
-                rk.dense(y0, h, (t - t0) / h, &mut ybuf);
-                sys.guards(t, &ybuf, g)
-                    .map_err(|e| IntegrationError::system(t, &ybuf, e))
-            },
-            t0,
-            t_end,
-            &mut ga,
-            &mut gb,
+        let cross = on_interpolant(
+            &mut *self.sys,
+            |t, y| rk.dense(y0, h, (t - t0) / h, y),
+            (&self.g_cur, &self.g_new),
             &mut self.g_tmp,
+            (t0, t_end),
             tol,
-            &[],
         )?;
         if let Some(c) = cross {
             rk.dense(y0, h, (c.tb - t0) / h, &mut ybuf);
@@ -154,37 +146,28 @@ impl Run<'_> {
                 )?;
             }
         }
-        let mut ga = self.g_cur.clone();
-        let mut gb = self.g_new.clone();
-        let mut ybuf = vec![0.0; self.y.len()];
         let herm = &self.herm;
         let dense = self.stepper.rosenbrock();
         let y_start = &self.y;
-        let sys = &mut *self.sys;
-        let rough = locate(
-            |t, g| {
-                match dense {
-                    Some(ros) => ros.dense(t, y_start, &mut ybuf),
-                    None => herm.eval(t, &mut ybuf),
-                }
-                sys.guards(t, &ybuf, g)
-                    .map_err(|e| IntegrationError::system(t, &ybuf, e))
+        let rough = on_interpolant(
+            &mut *self.sys,
+            |t, y| match dense {
+                Some(ros) => ros.dense(t, y_start, y),
+                None => herm.eval(t, y),
             },
-            t0,
-            t_end,
-            &mut ga,
-            &mut gb,
+            (&self.g_cur, &self.g_new),
             &mut self.g_tmp,
+            (t0, t_end),
             tol,
-            &[],
         )?;
+        let mut ga = self.g_cur.clone();
+        let mut gb = self.g_new.clone();
+        let sys = &mut *self.sys;
         // Phase 2: on true RK steps from t0, so the switch point is a genuine RK solution.
         // Each evaluation is a whole step, so it starts where phase 1 ended: one step to the
         // interpolant's crossing, then Newton steps on the crossing guard, and only if they
         // do not settle it, regula falsi on the bracket they left. The states of the steps
         // are kept, so the one at the switch need not be computed again.
-        ga.copy_from_slice(&self.g_cur);
-        gb.copy_from_slice(&self.g_new);
         let stepper = &mut self.stepper;
         let y0 = &self.y;
         let mut taken: Vec<(f64, Vec<f64>)> = Vec::new();
@@ -265,4 +248,32 @@ impl Run<'_> {
         }
         Ok(Some(cross))
     }
+}
+
+/// Locates the earliest crossing of the guards `(at t0, at t_end)` of a step on one of its
+/// interpolants, `interp(t, y)` filling the state at `t`.
+fn on_interpolant(
+    sys: &mut dyn OdeSystem,
+    mut interp: impl FnMut(f64, &mut [f64]),
+    (g_start, g_end): (&[f64], &[f64]),
+    g_tmp: &mut [f64],
+    (t0, t_end): (f64, f64),
+    tol: f64,
+) -> Result<Option<Crossing>, IntegrationError> {
+    let (mut ga, mut gb) = (g_start.to_vec(), g_end.to_vec());
+    let mut y = vec![0.0; sys.dim()];
+    locate(
+        |t, g| {
+            interp(t, &mut y);
+            sys.guards(t, &y, g)
+                .map_err(|e| IntegrationError::system(t, &y, e))
+        },
+        t0,
+        t_end,
+        &mut ga,
+        &mut gb,
+        g_tmp,
+        tol,
+        &[],
+    )
 }
