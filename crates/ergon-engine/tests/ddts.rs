@@ -439,3 +439,35 @@ fn without_the_lag_the_pressure_feedback_is_the_limit_of_a_fast_lag() {
     // differently.
     assert!(gap(&run(&[("OMEGPF2", 0.0)]), &filtered) > 1e-3);
 }
+
+#[test]
+fn a_tilted_initial_pose_with_the_filter_and_frozen_masses_stays_at_rest() {
+    // The filter's initial length and IM = 0's lengths come from the initial pose through
+    // its rotation (`A0`): with them at the untilted lengths, this table moved by 0.23 in.
+    let c = compile();
+    let opts = set(&[
+        ("TH0", 0.02),
+        ("PS0", -0.01),
+        ("PH0", 0.015),
+        ("DLTAI", 0.0),
+        ("OMEGAS", 60.0),
+        ("IM", 0.0),
+    ]);
+    let (values, _, method, settings) = c.prepare(&opts).expect("prepares");
+    let run = c.run_with(
+        &values,
+        &Settings {
+            t1: 0.5,
+            ..settings
+        },
+        method,
+    );
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    for n in ["X", "Y", "Z", "th", "ps", "ph"] {
+        let k = column(&run.columns, n);
+        let (lo, hi) = run.rows.iter().fold((f64::MAX, f64::MIN), |(lo, hi), r| {
+            (lo.min(r[k]), hi.max(r[k]))
+        });
+        assert!(hi - lo < 1e-8, "{n} moved by {}", hi - lo);
+    }
+}
