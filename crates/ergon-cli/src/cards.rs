@@ -200,7 +200,10 @@ impl SetRun<'_> {
     /// Check that every parameter a card sets is a parameter of the model, naming the
     /// layout line that maps it.
     fn check_targets(&self, model: &Model) -> Result<(), Exit> {
-        let known = |n: &str| model.params.iter().any(|p| p.name == n);
+        // A card may set a parameter or a `const` (applied when the model is elaborated).
+        let known = |n: &str| {
+            model.params.iter().any(|p| p.name == n) || model.structural.iter().any(|(s, _)| s == n)
+        };
         let mut names: Vec<(String, usize, u32, String)> = Vec::new();
         for card in &self.layout.cards {
             for f in &card.fields {

@@ -444,14 +444,20 @@ fn without_the_lag_the_pressure_feedback_is_the_limit_of_a_fast_lag() {
 fn a_tilted_initial_pose_with_the_filter_and_frozen_masses_stays_at_rest() {
     // The filter's initial length and IM = 0's lengths come from the initial pose through
     // its rotation (`A0`): with them at the untilted lengths, this table moved by 0.23 in.
-    let c = compile();
+    // IM = 0 (a const) evaluates the mass matrix once, at the initial point.
+    let text = ddts_common::source().replace("const IM = 1", "const IM = 0");
+    assert_ne!(
+        text,
+        ddts_common::source(),
+        "the model declares `const IM = 1`"
+    );
+    let c = ddts_common::compile_text(&text);
     let opts = set(&[
         ("TH0", 0.02),
         ("PS0", -0.01),
         ("PH0", 0.015),
         ("DLTAI", 0.0),
         ("OMEGAS", 60.0),
-        ("IM", 0.0),
     ]);
     let (values, _, method, settings) = c.prepare(&opts).expect("prepares");
     let run = c.run_with(
@@ -470,4 +476,11 @@ fn a_tilted_initial_pose_with_the_filter_and_frozen_masses_stays_at_rest() {
         });
         assert!(hi - lo < 1e-8, "{n} moved by {}", hi - lo);
     }
+    // The frozen mass matrix: the same at another pose.
+    let mut sys = c.system(&values.params);
+    let mut y = values.y0();
+    let m0 = sys.mass_upper(0.0, &y);
+    y[coord_index(&c, "Y")] += 2.0;
+    y[coord_index(&c, "th")] += 0.05;
+    assert_eq!(sys.mass_upper(0.0, &y), m0);
 }

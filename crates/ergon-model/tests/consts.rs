@@ -63,3 +63,16 @@ T = 1/2*sum(m[i]*q[i]'^2 for i in 1..N)
     assert!(m.structural.iter().any(|(n, v)| n == "base" && *v == 2.0));
     assert_eq!(model(src, &[("N", 5.0)]).coords.len(), 5);
 }
+
+#[test]
+fn initial_freezes_the_coordinates_and_keeps_the_velocities() {
+    // `initial(e)`: e with every coordinate at its declared initial value.
+    let src = "\
+param m = 2, x0 = 3
+coord x = x0, x' = 0
+T = initial(1/2*m*x^2*x'^2)
+";
+    let m = model(src, &[]);
+    let t = m.energies.kinetic.expect("T is given");
+    assert_eq!(m.pool.display(t).to_string(), "1/2*m*x'^2*x0^2");
+}

@@ -21,7 +21,7 @@ impl Elaborator<'_> {
     ) -> Option<Option<Val>> {
         let arity = match name {
             "sum" | "prod" | "norm" | "transpose" | "skew" | "rot_x" | "rot_y" | "rot_z"
-            | "step" | "ramp" => 1,
+            | "step" | "ramp" | "initial" => 1,
             "dot" | "cross" | "pulse" => 2,
             "interp" => 3,
             "rot" => 4,
@@ -72,6 +72,22 @@ impl Elaborator<'_> {
                 let b = self.vector_arg(&args[1], ctx, name, Some(3));
                 let (a, b) = (a?, b?);
                 Some(value::cross(&mut self.pool, &a, &b))
+            }
+            "initial" => {
+                // The coordinates at their declared initial values; velocities, states and
+                // time stay as they are (`T` with its configuration frozen at the start).
+                let v = self.value(&args[0], ctx)?;
+                let zero = self.pool.zero();
+                let map: ergon_sym::FxHashMap<ExprId, ExprId> = self
+                    .coords
+                    .iter()
+                    .map(|c| (c.q, c.init_pos.unwrap_or(zero)))
+                    .collect();
+                let elems = v.elems.iter().map(|&e| self.pool.subs(e, &map)).collect();
+                Some(Val {
+                    dims: v.dims,
+                    elems,
+                })
             }
             "norm" => {
                 let a = self.vector_arg(&args[0], ctx, name, None)?;
