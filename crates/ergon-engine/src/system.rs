@@ -212,9 +212,13 @@ impl MechSystem {
     }
 
     fn run(&mut self, t: f64, y: &[f64]) {
-        if self.load(t, y) {
-            return;
+        if !self.load(t, y) {
+            self.eval_loaded();
         }
+    }
+
+    /// The dynamics program on the inputs [`load`](Self::load) set.
+    fn eval_loaded(&mut self) {
         self.eval.eval(&self.inputs, &mut self.outputs);
         self.evals += 1;
         self.solved = false;
@@ -575,14 +579,15 @@ impl OdeSystem for MechSystem {
         let base = self.n_mass + self.n;
         // The guard-only program unless the full one has just run at this point (the end
         // of an FSAL step) or a coordinate is stuck (its friction comes from a solve).
-        let cut = !stuck && !self.load(t, y) && self.guard_eval.is_some();
+        let fresh = !stuck && self.load(t, y);
+        let cut = !stuck && !fresh && self.guard_eval.is_some();
         if cut {
             let eval = self.guard_eval.as_mut().expect("checked above");
             eval.eval(&self.inputs, &mut self.guard_out);
         } else if stuck {
             self.dynamics(t, y)?;
-        } else {
-            self.run(t, y);
+        } else if !fresh {
+            self.eval_loaded();
         }
         let values = if cut {
             &self.guard_out[..]
