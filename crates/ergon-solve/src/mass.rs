@@ -39,13 +39,14 @@ enum Factor {
 
 /// A preallocated solver for one dimension n. On the SPD path a solve allocates nothing.
 ///
-/// The (square-root-free Cholesky) factorization is written here, on the packed upper triangle the compiled
-/// code produces, because nalgebra's dynamically sized Cholesky spends most of its time on
-/// bookkeeping at the sizes of mass matrices (it took 0.6 µs for a 10×10 matrix), and the
-/// solve runs at every right-hand-side evaluation. It factors `M = UᵀDU` in the packed layout
-/// itself, by rows (outer products), so every inner loop runs over contiguous memory and the
-/// divisions are one reciprocal per pivot. A matrix that is not positive definite falls back
-/// to nalgebra's LU with partial pivoting, which allocates.
+/// The (square-root-free Cholesky) factorization is written here, because nalgebra's
+/// dynamically sized Cholesky spends most of its time on bookkeeping at the sizes of mass
+/// matrices (it took 0.6 µs for a 10×10 matrix), and the solve runs at every
+/// right-hand-side evaluation. It factors `M = UᵀDU` by rows (outer products), so every
+/// inner loop runs over contiguous memory and the divisions are one reciprocal per pivot;
+/// up to n = 20 on a square array with a copy compiled for each n, beyond that in the
+/// packed layout the compiled code produces. A matrix that is not positive definite falls
+/// back to nalgebra's LU with partial pivoting, which allocates.
 ///
 /// The condition check uses Hager's 1-norm estimator of ‖M⁻¹‖₁ (with Higham's extra test
 /// vector), run on the factorization already computed, when the pivot screen
@@ -53,11 +54,15 @@ enum Factor {
 /// rcond, by at most a small factor in practice.
 pub struct MassSolver {
     n: usize,
-    /// The factor U of M = UᵀDU, packed like M (row i holds D[i], then U[i][i+1..n]).
+    /// The factor U of M = UᵀDU, packed like M (row i holds D[i], then U[i][i+1..n]), when
+    /// the condition estimate needs it (see [`factor_and_solve`]).
     u: Vec<f64>,
     /// 1 / D[i].
     inv_diag: Vec<f64>,
+    /// The solution, until it is accepted.
     x: Vec<f64>,
+    /// Work vectors of the condition estimate.
+    y: Vec<f64>,
     z: Vec<f64>,
     last_rcond: Option<f64>,
 }
@@ -70,6 +75,7 @@ impl MassSolver {
             u: vec![0.0; n * (n + 1) / 2],
             inv_diag: vec![0.0; n],
             x: vec![0.0; n],
+            y: vec![0.0; n],
             z: vec![0.0; n],
             last_rcond: None,
         }
@@ -109,32 +115,61 @@ impl MassSolver {
         if !all_finite(m_upper) || !all_finite(f) {
             return Err(LinearError::Singular);
         }
-        let factor = if factor_packed(m_upper, n, &mut self.u, &mut self.inv_diag) {
-            Factor::Chol
-        } else {
-            let mut m = DMatrix::zeros(n, n);
-            let mut k = 0;
-            for i in 0..n {
-                for j in i..n {
-                    m[(i, j)] = m_upper[k];
-                    m[(j, i)] = m_upper[k];
-                    k += 1;
-                }
-            }
-            let lu = LU::new(m);
-            if !lu.is_invertible() {
-                return Err(LinearError::Singular);
-            }
-            Factor::Lu(lu)
+        let mut x = std::mem::take(&mut self.x);
+        x.copy_from_slice(f);
+        let outcome = match factor_and_solve(m_upper, n, &mut self.u, &mut self.inv_diag, &mut x) {
+            Some(screen) if screen >= SCREEN_RCOND => Ok(screen),
+            Some(_) => self
+                .inverse_norm1(&Factor::Chol)
+                .map(|inv_norm| 1.0 / (norm1_packed(m_upper, n) * inv_norm))
+                .ok_or(LinearError::Singular),
+            None => self.solve_lu(m_upper, &mut x),
         };
-        self.check_and_solve(&factor, m_upper, f)
+        let result = outcome.and_then(|rcond| {
+            if !rcond.is_finite() || rcond == 0.0 || !all_finite(&x) {
+                Err(LinearError::Singular)
+            } else if rcond < RCOND_MIN {
+                Err(LinearError::IllConditioned { rcond })
+            } else {
+                f.copy_from_slice(&x);
+                self.last_rcond = Some(rcond);
+                Ok(())
+            }
+        });
+        self.x = x;
+        result
+    }
+
+    /// The fallback for a matrix that is not positive definite: nalgebra's LU with partial
+    /// pivoting (it allocates). Solves `x` in place and returns Hager's rcond estimate.
+    fn solve_lu(&mut self, m_upper: &[f64], x: &mut [f64]) -> Result<f64, LinearError> {
+        let n = self.n;
+        let mut m = DMatrix::zeros(n, n);
+        let mut k = 0;
+        for i in 0..n {
+            for j in i..n {
+                m[(i, j)] = m_upper[k];
+                m[(j, i)] = m_upper[k];
+                k += 1;
+            }
+        }
+        let lu = LU::new(m);
+        if !lu.is_invertible() {
+            return Err(LinearError::Singular);
+        }
+        let factor = Factor::Lu(lu);
+        let inv_norm = self.inverse_norm1(&factor).ok_or(LinearError::Singular)?;
+        if !self.apply(&factor, x) {
+            return Err(LinearError::Singular);
+        }
+        Ok(1.0 / (norm1_packed(m_upper, n) * inv_norm))
     }
 
     /// Solves with the factorization in place of `b`; false when LU finds it singular.
     fn apply(&self, factor: &Factor, b: &mut [f64]) -> bool {
         match factor {
             Factor::Chol => {
-                factor_solve(&self.u, &self.inv_diag, self.n, b);
+                ldl_solve_dyn(&self.u, &self.inv_diag, self.n, b);
                 true
             }
             Factor::Lu(lu) => {
@@ -146,61 +181,13 @@ impl MassSolver {
         }
     }
 
-    fn check_and_solve(
-        &mut self,
-        factor: &Factor,
-        m_upper: &[f64],
-        f: &mut [f64],
-    ) -> Result<(), LinearError> {
-        let screened = match factor {
-            Factor::Chol => {
-                // The pivots are D[i] = 1 / inv_diag[i]: the ratio is the same.
-                let (lo, hi) = self
-                    .inv_diag
-                    .iter()
-                    .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &r| {
-                        (lo.min(r), hi.max(r))
-                    });
-                let screen = lo / hi;
-                (screen >= SCREEN_RCOND).then_some(screen)
-            }
-            Factor::Lu(_) => None,
-        };
-        let rcond = match screened {
-            Some(screen) => screen,
-            None => {
-                let inv_norm = self.inverse_norm1(factor).ok_or(LinearError::Singular)?;
-                1.0 / (norm1_packed(m_upper, self.n) * inv_norm)
-            }
-        };
-        if !rcond.is_finite() || rcond == 0.0 {
-            return Err(LinearError::Singular);
-        }
-        if rcond < RCOND_MIN {
-            return Err(LinearError::IllConditioned { rcond });
-        }
-        let mut x = std::mem::take(&mut self.x);
-        x.copy_from_slice(f);
-        let ok = self.apply(factor, &mut x) && all_finite(&x);
-        if ok {
-            f.copy_from_slice(&x);
-            self.last_rcond = Some(rcond);
-        }
-        self.x = x;
-        if ok {
-            Ok(())
-        } else {
-            Err(LinearError::Singular)
-        }
-    }
-
     /// Hager's estimate of ‖M⁻¹‖₁ (M symmetric, so M⁻ᵀ = M⁻¹ and one factorization serves).
     fn inverse_norm1(&mut self, factor: &Factor) -> Option<f64> {
         let n = self.n;
-        let mut x = std::mem::take(&mut self.x);
+        let mut y = std::mem::take(&mut self.y);
         let mut z = std::mem::take(&mut self.z);
-        let est = self.hager(factor, &mut x, &mut z, n);
-        self.x = x;
+        let est = self.hager(factor, &mut y, &mut z, n);
+        self.y = y;
         self.z = z;
         est
     }
@@ -261,41 +248,81 @@ fn all_finite(v: &[f64]) -> bool {
     v.iter().fold(true, |ok, x| ok & x.is_finite())
 }
 
-/// The factorization `M = UᵀDU` (U unit upper triangular, D diagonal) of the packed upper
-/// triangle into `u` (the same packed layout; its diagonal holds the pivots D) and the
-/// pivots' reciprocals into `inv_diag`. False when M is not (numerically) positive definite.
+/// Factors `M = UᵀDU` (U unit upper triangular, D diagonal) from the packed upper triangle
+/// and solves `x` in place. The pivots' reciprocals go to `inv_diag`. `None` when M is not
+/// (numerically) positive definite; otherwise the pivot screen min Dᵢ / max Dᵢ. `u` receives
+/// the factor packed like M (row i holds D[i], then U[i][i+1..n]) only when the screen is
+/// below [`SCREEN_RCOND`], for the condition estimate that then runs: the common,
+/// well-conditioned solve does not pay for the copy.
 ///
 /// Row k of what is left of M is the pivot d and the row r; the rest is updated by the outer
 /// product `W[i][j] -= (r_i/d)·r_j` for `k < i <= j`, one contiguous `axpy` per row i, and
 /// row k of U is r/d. Unlike `UᵀU` with U's diagonal √d, no square root lies on the chain
 /// of dependent pivots (one division each), which is most of the latency at these sizes.
-/// The sizes of mechanical models get a copy compiled for their fixed n, whose loops the
-/// compiler unrolls.
-fn factor_packed(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64]) -> bool {
+/// The sizes of mechanical models get a copy compiled for their fixed n ([`ldl_fixed`]).
+fn factor_and_solve(
+    m_upper: &[f64],
+    n: usize,
+    u: &mut [f64],
+    inv_diag: &mut [f64],
+    x: &mut [f64],
+) -> Option<f64> {
     macro_rules! fixed {
         ($($k:literal)*) => {
             match n {
-                $($k => ldl_packed::<$k>(m_upper, u, inv_diag),)*
-                _ => ldl_packed_dyn(m_upper, n, u, inv_diag),
+                $($k => ldl_fixed::<$k>(m_upper, u, inv_diag, x),)*
+                _ => {
+                    if !ldl_packed_dyn(m_upper, n, u, inv_diag) {
+                        return None;
+                    }
+                    ldl_solve_dyn(u, inv_diag, n, x);
+                    Some(pivot_screen(inv_diag))
+                }
             }
         };
     }
     fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20)
 }
 
+/// min Dᵢ / max Dᵢ from the reciprocals of the pivots (the ratio is the same).
+fn pivot_screen(inv_diag: &[f64]) -> f64 {
+    let (lo, hi) = inv_diag
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &r| {
+            (lo.min(r), hi.max(r))
+        });
+    lo / hi
+}
+
 /// A square work array on a cache-line boundary.
 #[repr(C, align(64))]
 struct Aligned<const N: usize>([[f64; N]; N]);
 
-/// [`ldl_packed_dyn`] for a fixed n, on a square array: every index is then provably in
-/// bounds and every loop bound a constant, so the compiler drops the checks and unrolls.
-fn ldl_packed<const N: usize>(m_upper: &[f64], u: &mut [f64], inv_diag: &mut [f64]) -> bool {
-    let (Some(m_upper), Some(u), Some(inv_diag)) = (
+/// [`factor_and_solve`] for a fixed n, on a square array on the stack: every index is then
+/// provably in bounds and every loop bound a constant, so the compiler drops the checks and
+/// unrolls.
+///
+/// The pivots are taken two at a time: pivot k updates row k+1, pivot k+1 is taken, and one
+/// pass over each row below applies both (`w -= a·r_k`, then `-= c·r_{k+1}`, the same
+/// operations in the same order as two passes). That halves the loads and stores of the
+/// remainder, which bound the speed at these sizes. The back substitution's dot products run
+/// from the last unknown down, so that each starts on values solved long before and the
+/// dependent additions of successive rows overlap; the reverse order made one chain of
+/// n²/2 additions.
+fn ldl_fixed<const N: usize>(
+    m_upper: &[f64],
+    u: &mut [f64],
+    inv_diag: &mut [f64],
+    x: &mut [f64],
+) -> Option<f64> {
+    // Fixed-length views, so that the compiler sees every index in bounds.
+    let (Some(m_upper), Some(u), Ok(inv_diag), Ok(x)) = (
         m_upper.get(..N * (N + 1) / 2),
         u.get_mut(..N * (N + 1) / 2),
-        inv_diag.get_mut(..N),
+        <&mut [f64; N]>::try_from(inv_diag),
+        <&mut [f64; N]>::try_from(x),
     ) else {
-        return false;
+        return None;
     };
     // On a cache-line boundary: where the stack put it decided the speed of the row updates
     // (vector loads and stores that straddle two lines), so the same binary ran 50 % slower
@@ -307,33 +334,76 @@ fn ldl_packed<const N: usize>(m_upper: &[f64], u: &mut [f64], inv_diag: &mut [f6
         wi[i..].copy_from_slice(&m_upper[at..at + N - i]);
         at += N - i;
     }
-    for k in 0..N {
-        let d = w[k][k];
-        if d <= 0.0 || !d.is_finite() {
-            return false;
+    let mut k = 0;
+    while k + 1 < N {
+        let (top, below) = w.split_at_mut(k + 2);
+        let (first, second) = top.split_at_mut(k + 1);
+        let (row0, row1) = (&mut first[k], &mut second[0]);
+        let d0 = row0[k];
+        if d0 <= 0.0 || !d0.is_finite() {
+            return None;
         }
-        let r = 1.0 / d;
-        inv_diag[k] = r;
-        let row = w[k];
-        for i in k + 1..N {
-            let a = row[i] * r;
+        let r0 = 1.0 / d0;
+        inv_diag[k] = r0;
+        let a1 = row0[k + 1] * r0;
+        for j in k + 1..N {
+            row1[j] -= a1 * row0[j];
+        }
+        let d1 = row1[k + 1];
+        if d1 <= 0.0 || !d1.is_finite() {
+            return None;
+        }
+        let r1 = 1.0 / d1;
+        inv_diag[k + 1] = r1;
+        for (off, wi) in below.iter_mut().enumerate() {
+            let i = k + 2 + off;
+            let a = row0[i] * r0;
+            let c = row1[i] * r1;
             for j in i..N {
-                w[i][j] -= a * row[j];
+                wi[j] = (wi[j] - a * row0[j]) - c * row1[j];
             }
         }
+        for v in &mut row0[k + 1..] {
+            *v *= r0;
+        }
+        for v in &mut row1[k + 2..] {
+            *v *= r1;
+        }
+        k += 2;
+    }
+    if k < N {
+        let d = w[k][k];
+        if d <= 0.0 || !d.is_finite() {
+            return None;
+        }
+        inv_diag[k] = 1.0 / d;
+    }
+    // Uᵀ z = b by rows of U, then D w = z and U x = w.
+    for k in 0..N {
+        let z = x[k];
         for j in k + 1..N {
-            w[k][j] = row[j] * r;
+            x[j] -= w[k][j] * z;
         }
     }
-    let mut at = 0;
-    for (i, wi) in w.iter().enumerate() {
-        u[at..at + N - i].copy_from_slice(&wi[i..]);
-        at += N - i;
+    for k in (0..N).rev() {
+        let mut dot = 0.0;
+        for j in (k + 1..N).rev() {
+            dot += w[k][j] * x[j];
+        }
+        x[k] = x[k] * inv_diag[k] - dot;
     }
-    true
+    let screen = pivot_screen(inv_diag);
+    if screen < SCREEN_RCOND {
+        let mut at = 0;
+        for (i, wi) in w.iter().enumerate() {
+            u[at..at + N - i].copy_from_slice(&wi[i..]);
+            at += N - i;
+        }
+    }
+    Some(screen)
 }
 
-#[inline(always)]
+/// The factorization of [`factor_and_solve`] in the packed layout, for any n, into `u`.
 fn ldl_packed_dyn(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64]) -> bool {
     u.copy_from_slice(m_upper);
     let mut start = 0;
@@ -367,24 +437,7 @@ fn ldl_packed_dyn(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64]
     true
 }
 
-/// Solves `UᵀDU x = b` in place (`u` packed by rows, as [`factor_packed`] leaves it).
-fn factor_solve(u: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
-    macro_rules! fixed {
-        ($($k:literal)*) => {
-            match n {
-                $($k => ldl_solve::<$k>(u, inv_diag, b),)*
-                _ => ldl_solve_dyn(u, inv_diag, n, b),
-            }
-        };
-    }
-    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20)
-}
-
-fn ldl_solve<const N: usize>(u: &[f64], inv_diag: &[f64], b: &mut [f64]) {
-    ldl_solve_dyn(u, inv_diag, N, b)
-}
-
-#[inline(always)]
+/// Solves `UᵀDU x = b` in place (`u` packed by rows, as [`ldl_packed_dyn`] leaves it).
 fn ldl_solve_dyn(u: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
     // Uᵀ z = b, by columns of Uᵀ (rows of U): contiguous.
     let mut start = 0;
@@ -398,14 +451,15 @@ fn ldl_solve_dyn(u: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
         }
         start += len;
     }
-    // D w = z, then U x = w, by rows of U: contiguous dot products.
+    // D w = z, then U x = w, by rows of U: contiguous dot products, from the last unknown
+    // down (see [`ldl_fixed`]).
     for k in (0..n).rev() {
         let len = n - k;
         start -= len;
         let row = &u[start..start + len];
         let (urow, tail) = (&row[1..len], &b[k + 1..n]);
         let mut dot = 0.0;
-        for j in 0..len - 1 {
+        for j in (0..len - 1).rev() {
             dot += urow[j] * tail[j];
         }
         b[k] = b[k] * inv_diag[k] - dot;

@@ -94,6 +94,35 @@ fn indefinite_symmetric_goes_through_lu() {
 }
 
 #[test]
+fn a_negative_pivot_anywhere_is_solved() {
+    // The fixed sizes take pivots two at a time: the failing pivot may be the first or the
+    // second of a pair, or the last, unpaired one. A well-conditioned SPD part around one
+    // negative diagonal entry makes pivot p (and only it) negative.
+    let mut rng = Lcg(5);
+    for n in (1..=21).chain([24]) {
+        for p in 0..n {
+            let m = DMatrix::from_fn(n, n, |i, j| {
+                if i == j {
+                    if i == p {
+                        -2.0
+                    } else {
+                        4.0
+                    }
+                } else {
+                    0.1 / (1.0 + (i + j) as f64)
+                }
+            });
+            let f: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            let mut x = f.clone();
+            MassSolver::new(n)
+                .solve(&packed_upper(&m), &mut x)
+                .unwrap_or_else(|e| panic!("n = {n}, pivot {p}: {e}"));
+            assert_close(&x, &reference(&m, &f), 1e-12);
+        }
+    }
+}
+
+#[test]
 fn singular_matrices_are_singular() {
     let mut solver = MassSolver::new(2);
     let mut f = vec![1.0, 2.0];
