@@ -115,7 +115,17 @@ def evaluate_n(entry, rtol):
             row["agree"] = row["diff"] <= AGREE_FACTOR * rtol
             if not row["agree"]:
                 row["status"] = "disagree"
-        row["ratio"] = ratio(row["peer_s"], row["ergon_s"]) if row["status"] is None else None
+        pairs = [(q["peer"], q["ergon"][em]) for q in (s or {}).get("pairs", [])
+                 if em in q.get("ergon", {})]
+        row["pairs"] = len(pairs)
+        if pairs:
+            # Timed side by side (common.paired_repeat): the ratio is the median of the pairs'.
+            row["peer_s"] = float(np.median([p for p, _ in pairs]))
+            row["ergon_s"] = float(np.median([e for _, e in pairs]))
+            paired = float(np.median([p / e for p, e in pairs]))
+            row["ratio"] = paired if row["status"] is None else None
+        else:
+            row["ratio"] = ratio(row["peer_s"], row["ergon_s"]) if row["status"] is None else None
         out["simulate"].append(row)
     return out
 

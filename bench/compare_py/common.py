@@ -8,6 +8,7 @@ run, interpreter start-up and imports included, without running the slow peers t
 """
 
 import json
+import subprocess
 import sys
 import time
 
@@ -46,6 +47,34 @@ def repeat(fn, first_seconds, repeats, budget, reset=None):
     return float(np.median(times)), len(times)
 
 
+def ergon_sample(pair_cmd):
+    """Ergon's simulation seconds by method, from one run of the timing example."""
+    res = subprocess.run(pair_cmd, capture_output=True, text=True, check=True)
+    return {m: r["seconds"] for m, r in json.loads(res.stdout)["simulate"].items()}
+
+
+def paired_repeat(fn, first_seconds, repeats, budget, pair_cmd):
+    """`repeat` for a simulation, with Ergon's simulation timed after each of the peer's runs.
+
+    A shared machine has slow stretches of a second or more; timing the two tools minutes
+    apart made a ratio depend on which of them ran in one. Here every run of the peer is
+    followed by a sample of Ergon (`pair_cmd`, the timing example with --simulate-only), and
+    the ratio is taken pair by pair. Returns (median peer seconds, runs, pairs) with pairs
+    [{"peer": seconds, "ergon": {method: seconds}}]; no pairs without `pair_cmd`.
+    """
+    times, pairs = [first_seconds], []
+    wanted = repeats if pair_cmd else 0
+    # The first run was made before other phases, so it is not paired: pairs are fresh runs.
+    while len(times) < repeats or len(pairs) < wanted:
+        if sum(times) + first_seconds > budget and (pairs or not pair_cmd):
+            break
+        _, t = timed(fn)
+        times.append(t)
+        if pair_cmd:
+            pairs.append({"peer": t, "ergon": ergon_sample(pair_cmd)})
+    return float(np.median(times)), len(times), pairs
+
+
 def read_points(path, n):
     """States [q1..qn, q1'..qn'] at which the equations are compared, one per line."""
     pts = np.loadtxt(path, ndmin=2)
@@ -77,4 +106,7 @@ def worker_args(argv):
                    help="one full run, then exit (for whole-process timings)")
     p.add_argument("--codegen-c", action="store_true",
                    help="CasADi: also generate C and compile it with cc")
+    p.add_argument("--pair-with", type=json.loads, default=None,
+                   help="JSON list: the command of one Ergon simulation sample, run after "
+                        "each simulation (see paired_repeat)")
     return p.parse_args(argv)

@@ -157,6 +157,10 @@ def run_peer(a, peer, n, pts_path, repeats, whole_runs):
             "--budget", str(max(1.0, a.limit / 6))]
     if peer == "casadi":
         base.append("--codegen-c")
+    # Ergon's simulations sampled after each of the peer's (see common.paired_repeat).
+    pair = [a.timing, "--simulate-only", "--n", str(n), "--rtol", repr(a.rtol), "--atol",
+            repr(a.atol), "--methods", "dopri5,dop853", "--repeats", "3", "--span", "0.25"]
+    base += ["--pair-with", json.dumps(pair)]
     records, whole, finished, err = run_lines(base, a.limit, cwd=HERE)
     res = collect(records)
     res["finished"] = finished

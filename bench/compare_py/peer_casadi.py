@@ -18,7 +18,8 @@ import tempfile
 import casadi as ca
 import numpy as np
 
-from common import PARAMS, emit, initial_state, read_points, repeat, timed, worker_args
+from common import (PARAMS, emit, initial_state, paired_repeat, read_points, repeat, timed,
+                    worker_args)
 
 
 def derive(n):
@@ -110,8 +111,10 @@ def main(argv):
     med, runs = repeat(lambda: integrator(fn, n, a), t_setup, a.repeats, a.budget)
     emit(phase="integrator_setup", seconds=med, runs=runs, linsol=linsol)
     stats = integ.stats()
-    med, runs = repeat(lambda: simulate(integ, a), t_sim, a.repeats, a.budget)
-    emit(phase="simulate", method="CVODES", seconds=med, runs=runs, final=final.tolist(),
+    med, runs, pairs = paired_repeat(lambda: simulate(integ, a), t_sim, a.repeats, a.budget,
+                                     a.pair_with)
+    emit(phase="simulate", method="CVODES", seconds=med, runs=runs, pairs=pairs,
+         final=final.tolist(),
          steps=int(stats.get("nsteps", -1)), rhs_evals=int(stats.get("nfevals", -1)))
     if a.codegen_c:
         with tempfile.TemporaryDirectory() as d:

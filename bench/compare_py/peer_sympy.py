@@ -13,7 +13,8 @@ from scipy.integrate import solve_ivp
 from sympy.core.cache import clear_cache
 from sympy.physics.mechanics import LagrangesMethod, dynamicsymbols
 
-from common import PARAMS, emit, initial_state, read_points, repeat, timed, worker_args
+from common import (PARAMS, emit, initial_state, paired_repeat, read_points, repeat, timed,
+                    worker_args)
 
 
 def derive(n):
@@ -92,8 +93,9 @@ def main(argv):
         s, t = first
         emit(phase="simulate", method=method, seconds=t, runs=1, final=s.y[:, -1].tolist(),
              steps=int(len(s.t) - 1), rhs_evals=int(s.nfev))
-        med, runs = repeat(lambda: simulate(fn, a, method), t, a.repeats, a.budget)
-        emit(phase="simulate", method=method, seconds=med, runs=runs,
+        med, runs, pairs = paired_repeat(lambda: simulate(fn, a, method), t, a.repeats,
+                                         a.budget, a.pair_with)
+        emit(phase="simulate", method=method, seconds=med, runs=runs, pairs=pairs,
              final=s.y[:, -1].tolist(), steps=int(len(s.t) - 1), rhs_evals=int(s.nfev))
     emit(event="done")
 

@@ -51,7 +51,8 @@ def markdown(r):
                f"rest), simulation 0–10 s at rtol {r['rtol']:g}, atol {r['atol']:g}; "
                f"time limit {r['limit']:g} s per peer and n")
     out.append("- times are medians of in-process repetitions (runs in brackets where fewer "
-               "than asked; Ergon's simulations of a few milliseconds repeat until they span 1 s, as a peer's runs do); "
+               "than asked; Ergon's simulations of a few milliseconds repeat until they span 1 s, as a peer's runs do, "
+               "and beside a peer they are timed between its runs, see section 3); "
                "ratios are peer / Ergon, printed only after the pair's check passed\n")
 
     out.append("## Floors\n")
@@ -109,10 +110,14 @@ def markdown(r):
                "code with its Cholesky solve. |Δ| is the max-norm difference of the final "
                "states of the pair; the pair agrees when |Δ| ≤ "
                f"{checks.AGREE_FACTOR:g}·rtol; 'err' is each one's distance from Ergon "
-               "dop853 at rtol 1e-13.\n")
+               "dop853 at rtol 1e-13. The two are timed side by side: after each of the "
+               "peer's runs a fresh Ergon process times its simulation (runs spanning "
+               "0.25 s, median), and the ratio is the median of the pairs' ratios (pairs "
+               "in the last column), so that a slow stretch of the shared machine falls on "
+               "both sides of a ratio.\n")
     out.append("| n | peer | Ergon | Ergon time | peer time (ratio) | \\|Δ\\| | Ergon err | "
-               "peer err | steps Ergon / peer |")
-    out.append("|---|---|---|---|---|---|---|---|---|")
+               "peer err | steps Ergon / peer | pairs |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|")
     for n, c in per_n.items():
         for row in c["simulate"]:
             peer = f"{checks.PEER_NAMES[row['peer']]} {row['peer_method']}"
@@ -120,7 +125,8 @@ def markdown(r):
             out.append("| " + " | ".join([
                 str(n), peer, row["ergon_method"], secs(row["ergon_s"]),
                 cell(row["peer_s"], row["status"], row["ratio"]), sci(row.get("diff")),
-                sci(row["ergon_err"]), sci(row.get("peer_err")), steps]) + " |")
+                sci(row["ergon_err"]), sci(row.get("peer_err")), steps,
+                str(row.get("pairs", 0))]) + " |")
     out.append("")
 
     out.append("## 4. Right-hand side alone (criterion, `benches/pipeline.rs`, n = 5)\n")

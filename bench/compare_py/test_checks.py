@@ -58,6 +58,33 @@ class PairRatios(unittest.TestCase):
         self.assertIsNone(out["derive"]["casadi"]["ratio"])
         self.assertEqual(out["derive"]["casadi"]["status"], "skipped: > limit at n = 5")
 
+    def test_paired_samples_give_the_median_of_the_pairs_ratios(self):
+        e = self.entry([0.0, 1.0], [0.1, -8.0])
+        # A slow stretch doubles both sides of the second pair: its ratio is unchanged, and
+        # the unpaired Ergon figure (1 ms) is no longer used.
+        e["sympy"]["simulate:RK45"]["pairs"] = [
+            {"peer": 1.0, "ergon": {"dopri5": 4e-3, "dop853": 2e-3}},
+            {"peer": 2.0, "ergon": {"dopri5": 8e-3, "dop853": 4e-3}},
+            {"peer": 1.0, "ergon": {"dopri5": 5e-3, "dop853": 2e-3}},
+        ]
+        out = checks.evaluate_n(e, 1e-8)
+        rk = next(r for r in out["simulate"] if r["peer_method"] == "RK45")
+        self.assertAlmostEqual(rk["ratio"], 250.0)
+        self.assertAlmostEqual(rk["ergon_s"], 5e-3)
+        self.assertEqual(rk["pairs"], 3)
+        dop = next(r for r in out["simulate"] if r["peer_method"] == "DOP853")
+        self.assertEqual(dop["pairs"], 0)
+        self.assertAlmostEqual(dop["ratio"], 500.0)
+
+    def test_paired_samples_of_a_disagreeing_pair_give_no_ratio(self):
+        e = self.entry([0.0, 1.1], [0.1, -8.0])
+        e["sympy"]["simulate:RK45"]["pairs"] = [
+            {"peer": 1.0, "ergon": {"dopri5": 4e-3, "dop853": 2e-3}}]
+        out = checks.evaluate_n(e, 1e-8)
+        rk = next(r for r in out["simulate"] if r["peer_method"] == "RK45")
+        self.assertEqual(rk["status"], "disagree")
+        self.assertIsNone(rk["ratio"])
+
     def test_disagreeing_final_state_has_no_ratio(self):
         out = checks.evaluate_n(self.entry([0.0, 1.1], [0.1, -8.0]), 1e-8)
         dop = next(r for r in out["simulate"] if r["peer_method"] == "DOP853")

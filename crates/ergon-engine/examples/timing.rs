@@ -6,7 +6,7 @@
 //! ```
 //!
 //! Prints one JSON object on stdout: the medians (over `--repeats` runs; a simulation runs
-//! more often, up to 400 times until the runs span 1 s) of load (parse +
+//! more often, up to 400 times until the runs span `--span` seconds, default 1) of load (parse +
 //! elaborate), derivation (Lagrange's equations), code generation (lowering + optimisation +
 //! Cranelift JIT), the whole pipeline as `ergon` runs it (`load` + `compile`), a simulation of
 //! `--stop` seconds per method with its final state, a tight reference solution, and `M` and `f`
@@ -14,7 +14,8 @@
 //! both by the compiled code and by the symbolic tree evaluator.
 //!
 //! With `--whole`, one load + compile + simulation (the first method) and the final state:
-//! the unit of the whole-process wall time.
+//! the unit of the whole-process wall time. With `--simulate-only`, only the simulations
+//! (the sample `bench/compare` takes after each run of a peer, to pair the two in time).
 //!
 //! The phases are driven by hand (the same calls `ergon_engine::compile` makes) so that each
 //! is timed alone; the pipeline figure is `compile` itself, so the split is checked against it.
@@ -42,6 +43,8 @@ struct Args {
     points: Option<String>,
     reference: bool,
     whole: bool,
+    simulate_only: bool,
+    span: f64,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -56,6 +59,8 @@ fn parse_args() -> Result<Args, String> {
         points: None,
         reference: true,
         whole: false,
+        simulate_only: false,
+        span: 1.0,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -65,6 +70,10 @@ fn parse_args() -> Result<Args, String> {
         }
         if flag == "--whole" {
             a.whole = true;
+            continue;
+        }
+        if flag == "--simulate-only" {
+            a.simulate_only = true;
             continue;
         }
         let value = it.next().ok_or_else(|| format!("`{flag}` needs a value"))?;
@@ -79,6 +88,7 @@ fn parse_args() -> Result<Args, String> {
             "--atol" => a.atol = num(&value)?,
             "--stop" => a.stop = num(&value)?,
             "--q0" => a.q0 = num(&value)?,
+            "--span" => a.span = num(&value)?,
             "--methods" => {
                 a.methods = value
                     .split(',')
@@ -347,9 +357,57 @@ fn run_whole(a: &Args) -> Result<String, String> {
     ))
 }
 
+/// The simulations of `--methods`, each a JSON member `"name": {seconds, steps, ...}`.
+fn simulations(a: &Args, compiled: &Compiled) -> Result<Vec<String>, String> {
+    let mut sims = Vec::new();
+    for m in &a.methods {
+        let mut times = Vec::new();
+        let mut last = None;
+        // A run of a few milliseconds is at the mercy of a burst of load on a shared machine
+        // (bursts of a few tenths of a second were seen to slow every run inside them by
+        // half): at least `repeats` runs, and more (up to 400) until they span `--span`
+        // seconds (1 s: about the span of a peer's repetitions), so that the median is over
+        // the same stretch of the machine's time.
+        while times.len() < a.repeats || (times.len() < 400 && times.iter().sum::<f64>() < a.span) {
+            let (s, method) = simulate(compiled, m, a.rtol, a.atol)?;
+            times.push(s.seconds);
+            last = Some((s, method));
+        }
+        let (s, method) = last.ok_or("no simulation ran")?;
+        sims.push(format!(
+            "\"{}\": {{\"seconds\": {:e}, \"runs\": {}, \"steps\": {}, \"rejected\": {}, \"rhs_evals\": {}, \"final\": {}}}",
+            method.name(),
+            median(times.clone()),
+            times.len(),
+            s.steps,
+            s.rejected,
+            s.rhs_evals,
+            json_list(&s.final_state)
+        ));
+    }
+    Ok(sims)
+}
+
+/// Only the simulations (`--simulate-only`): the sample the side-by-side takes between two
+/// runs of a peer, so that each ratio compares runs made at the same time.
+fn run_simulations(a: &Args) -> Result<String, String> {
+    let src = nlink_pendulum(a.n, a.q0, a.stop);
+    let loaded = ergon_engine::load(&src).map_err(|_| "the generated model does not load")?;
+    let compiled = ergon_engine::compile(loaded.model, Backend::Jit).map_err(|e| e.to_string())?;
+    let sims = simulations(a, &compiled)?;
+    Ok(format!(
+        "{{\"n\": {}, \"simulate\": {{{}}}}}",
+        a.n,
+        sims.join(", ")
+    ))
+}
+
 fn run(a: &Args) -> Result<String, String> {
     if a.whole {
         return run_whole(a);
+    }
+    if a.simulate_only {
+        return run_simulations(a);
     }
     let src = nlink_pendulum(a.n, a.q0, a.stop);
     let phases = time_phases(&src, a.repeats)?;
@@ -361,31 +419,7 @@ fn run(a: &Args) -> Result<String, String> {
         .map_err(|e| e.to_string())?
         .params;
 
-    let mut sims = Vec::new();
-    for m in &a.methods {
-        let mut times = Vec::new();
-        let mut last = None;
-        // A run of a few milliseconds is at the mercy of a burst of load on a shared machine
-        // (bursts of a few tenths of a second were seen to slow every run inside them by
-        // half): at least `repeats` runs, and more (up to 400) until they span 1 s, about
-        // the span of a peer's repetitions, so that the median is over the same stretch of
-        // the machine's time.
-        while times.len() < a.repeats || (times.len() < 400 && times.iter().sum::<f64>() < 1.0) {
-            let (s, method) = simulate(&compiled, m, a.rtol, a.atol)?;
-            times.push(s.seconds);
-            last = Some((s, method));
-        }
-        let (s, method) = last.ok_or("no simulation ran")?;
-        sims.push(format!(
-            "\"{}\": {{\"seconds\": {:e}, \"steps\": {}, \"rejected\": {}, \"rhs_evals\": {}, \"final\": {}}}",
-            method.name(),
-            median(times),
-            s.steps,
-            s.rejected,
-            s.rhs_evals,
-            json_list(&s.final_state)
-        ));
-    }
+    let sims = simulations(a, &compiled)?;
     let reference = if a.reference {
         let (s, _) = simulate(&compiled, "dop853", 1e-13, 1e-15)?;
         json_list(&s.final_state)

@@ -59,7 +59,7 @@ pub struct MassSolver {
     u: Vec<f64>,
     /// 1 / D[i].
     inv_diag: Vec<f64>,
-    /// The solution, until it is accepted.
+    /// The right-hand side, restored when the solve fails.
     x: Vec<f64>,
     /// Work vectors of the condition estimate.
     y: Vec<f64>,
@@ -112,31 +112,34 @@ impl MassSolver {
         if n == 0 {
             return Ok(());
         }
-        if !all_finite(m_upper) || !all_finite(f) {
-            return Err(LinearError::Singular);
-        }
-        let mut x = std::mem::take(&mut self.x);
-        x.copy_from_slice(f);
-        let outcome = match factor_and_solve(m_upper, n, &mut self.u, &mut self.inv_diag, &mut x) {
+        // The right-hand side is kept to restore on failure, and the solve runs in `f`. No
+        // scan for non-finite entries comes first: one in M makes a later pivot non-finite
+        // (an entry (i, j) enters pivot j as its square), which sends the matrix to the LU
+        // path and its scan; one in f makes the solution non-finite, which is checked.
+        let mut saved = std::mem::take(&mut self.x);
+        saved.copy_from_slice(f);
+        let outcome = match factor_and_solve(m_upper, n, &mut self.u, &mut self.inv_diag, f) {
             Some(screen) if screen >= SCREEN_RCOND => Ok(screen),
             Some(_) => self
                 .inverse_norm1(&Factor::Chol)
                 .map(|inv_norm| 1.0 / (norm1_packed(m_upper, n) * inv_norm))
                 .ok_or(LinearError::Singular),
-            None => self.solve_lu(m_upper, &mut x),
+            None => self.solve_lu(m_upper, f),
         };
         let result = outcome.and_then(|rcond| {
-            if !rcond.is_finite() || rcond == 0.0 || !all_finite(&x) {
+            if !rcond.is_finite() || rcond == 0.0 || !all_finite(f) {
                 Err(LinearError::Singular)
             } else if rcond < RCOND_MIN {
                 Err(LinearError::IllConditioned { rcond })
             } else {
-                f.copy_from_slice(&x);
                 self.last_rcond = Some(rcond);
                 Ok(())
             }
         });
-        self.x = x;
+        if result.is_err() {
+            f.copy_from_slice(&saved);
+        }
+        self.x = saved;
         result
     }
 
@@ -144,6 +147,9 @@ impl MassSolver {
     /// pivoting (it allocates). Solves `x` in place and returns Hager's rcond estimate.
     fn solve_lu(&mut self, m_upper: &[f64], x: &mut [f64]) -> Result<f64, LinearError> {
         let n = self.n;
+        if !all_finite(m_upper) {
+            return Err(LinearError::Singular);
+        }
         let mut m = DMatrix::zeros(n, n);
         let mut k = 0;
         for i in 0..n {
