@@ -11,8 +11,10 @@
 //! configuration-dependent mass matrix inside the right-hand side, which no crate accepts, and
 //! the switches of frozen discontinuities must be located by this crate's driver on true
 //! steps of the running method, so the stiff method has to be a step engine of that driver;
-//! RODAS4 needs only a Jacobian and one LU per step (no Newton iteration). The linear algebra
-//! is nalgebra's Cholesky and LU (fast at these sizes, research/crates.md §4) with a
+//! RODAS4 needs only a Jacobian and one LU per step (no Newton iteration). The mass-matrix
+//! solve is a hand-written `UᵀDU` factorization (straight-line code from `build.rs` up to
+//! n = 20: nalgebra's dynamic Cholesky spent most of its time on bookkeeping at these sizes),
+//! with nalgebra's LU as the fallback for a matrix that is not positive definite and a
 //! hand-written Hager condition estimate, which nalgebra lacks.
 
 mod control;

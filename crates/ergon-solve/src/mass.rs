@@ -42,11 +42,10 @@ enum Factor {
 /// The (square-root-free Cholesky) factorization is written here, because nalgebra's
 /// dynamically sized Cholesky spends most of its time on bookkeeping at the sizes of mass
 /// matrices (it took 0.6 µs for a 10×10 matrix), and the solve runs at every
-/// right-hand-side evaluation. It factors `M = UᵀDU` by rows (outer products), so every
-/// inner loop runs over contiguous memory and the divisions are one reciprocal per pivot;
-/// up to n = 20 on a square array with a copy compiled for each n, beyond that in the
-/// packed layout the compiled code produces. A matrix that is not positive definite falls
-/// back to nalgebra's LU with partial pivoting, which allocates.
+/// right-hand-side evaluation. It factors `M = UᵀDU` by rows (outer products), with one
+/// reciprocal per pivot; up to n = 20 in straight-line code written by `build.rs`, beyond
+/// that in loops over the packed layout the compiled code produces. A matrix that is not
+/// positive definite falls back to nalgebra's LU with partial pivoting, which allocates.
 ///
 /// The condition check uses Hager's 1-norm estimator of ‖M⁻¹‖₁ (with Higham's extra test
 /// vector), run on the factorization already computed, when the pivot screen
@@ -257,15 +256,18 @@ fn all_finite(v: &[f64]) -> bool {
 /// Factors `M = UᵀDU` (U unit upper triangular, D diagonal) from the packed upper triangle
 /// and solves `x` in place. The pivots' reciprocals go to `inv_diag`. `None` when M is not
 /// (numerically) positive definite; otherwise the pivot screen min Dᵢ / max Dᵢ. `u` receives
-/// the factor packed like M (row i holds D[i], then U[i][i+1..n]) only when the screen is
-/// below [`SCREEN_RCOND`], for the condition estimate that then runs: the common,
-/// well-conditioned solve does not pay for the copy.
+/// the factor packed like M (row i holds D[i], then U[i][i+1..n]) when the screen is below
+/// [`SCREEN_RCOND`], for the condition estimate that then runs: the common,
+/// well-conditioned solve does not pay for the copy (beyond the straight-line sizes, the
+/// factorization is made in `u`).
 ///
 /// Row k of what is left of M is the pivot d and the row r; the rest is updated by the outer
-/// product `W[i][j] -= (r_i/d)·r_j` for `k < i <= j`, one contiguous `axpy` per row i, and
-/// row k of U is r/d. Unlike `UᵀU` with U's diagonal √d, no square root lies on the chain
-/// of dependent pivots (one division each), which is most of the latency at these sizes.
-/// The sizes of mechanical models get a copy compiled for their fixed n ([`ldl_fixed`]).
+/// product `W[i][j] -= (r_i/d)·r_j` for `k < i <= j`, and row k of U is r/d. Unlike `UᵀU`
+/// with U's diagonal √d, no square root lies on the chain of dependent pivots (one division
+/// each), which is most of the latency at these sizes. The sizes of mechanical models, up to
+/// [`UNROLLED_MAX`], have a straight-line copy written by `build.rs`; larger ones run the
+/// loops of [`ldl_packed_dyn`] on the packed layout. Both make the same operations in the
+/// same order.
 fn factor_and_solve(
     m_upper: &[f64],
     n: usize,
@@ -273,21 +275,14 @@ fn factor_and_solve(
     inv_diag: &mut [f64],
     x: &mut [f64],
 ) -> Option<f64> {
-    macro_rules! fixed {
-        ($($k:literal)*) => {
-            match n {
-                $($k => ldl_fixed::<$k>(m_upper, u, inv_diag, x),)*
-                _ => {
-                    if !ldl_packed_dyn(m_upper, n, u, inv_diag) {
-                        return None;
-                    }
-                    ldl_solve_dyn(u, inv_diag, n, x);
-                    Some(pivot_screen(inv_diag))
-                }
-            }
-        };
+    if let Ok(outcome) = ldl_unrolled(n, m_upper, u, inv_diag, x) {
+        return outcome;
     }
-    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20)
+    if !ldl_packed_dyn(m_upper, n, u, inv_diag) {
+        return None;
+    }
+    ldl_solve_dyn(u, inv_diag, n, x);
+    Some(pivot_screen(inv_diag))
 }
 
 /// min Dᵢ / max Dᵢ from the reciprocals of the pivots (the ratio is the same).
@@ -300,114 +295,8 @@ fn pivot_screen(inv_diag: &[f64]) -> f64 {
     lo / hi
 }
 
-/// A square work array on a cache-line boundary.
-#[repr(C, align(64))]
-struct Aligned<const N: usize>([[f64; N]; N]);
-
-/// [`factor_and_solve`] for a fixed n, on a square array on the stack: every index is then
-/// provably in bounds and every loop bound a constant, so the compiler drops the checks and
-/// unrolls.
-///
-/// The pivots are taken two at a time: pivot k updates row k+1, pivot k+1 is taken, and one
-/// pass over each row below applies both (`w -= a·r_k`, then `-= c·r_{k+1}`, the same
-/// operations in the same order as two passes). That halves the loads and stores of the
-/// remainder, which bound the speed at these sizes. The back substitution's dot products run
-/// from the last unknown down, so that each starts on values solved long before and the
-/// dependent additions of successive rows overlap; the reverse order made one chain of
-/// n²/2 additions.
-fn ldl_fixed<const N: usize>(
-    m_upper: &[f64],
-    u: &mut [f64],
-    inv_diag: &mut [f64],
-    x: &mut [f64],
-) -> Option<f64> {
-    // Fixed-length views, so that the compiler sees every index in bounds.
-    let (Some(m_upper), Some(u), Ok(inv_diag), Ok(x)) = (
-        m_upper.get(..N * (N + 1) / 2),
-        u.get_mut(..N * (N + 1) / 2),
-        <&mut [f64; N]>::try_from(inv_diag),
-        <&mut [f64; N]>::try_from(x),
-    ) else {
-        return None;
-    };
-    // On a cache-line boundary: where the stack put it decided the speed of the row updates
-    // (vector loads and stores that straddle two lines), so the same binary ran 50 % slower
-    // in one process than in the next.
-    let mut cell = Aligned([[0.0_f64; N]; N]);
-    let w = &mut cell.0;
-    let mut at = 0;
-    for (i, wi) in w.iter_mut().enumerate() {
-        wi[i..].copy_from_slice(&m_upper[at..at + N - i]);
-        at += N - i;
-    }
-    let mut k = 0;
-    while k + 1 < N {
-        let (top, below) = w.split_at_mut(k + 2);
-        let (first, second) = top.split_at_mut(k + 1);
-        let (row0, row1) = (&mut first[k], &mut second[0]);
-        let d0 = row0[k];
-        if d0 <= 0.0 || !d0.is_finite() {
-            return None;
-        }
-        let r0 = 1.0 / d0;
-        inv_diag[k] = r0;
-        let a1 = row0[k + 1] * r0;
-        for j in k + 1..N {
-            row1[j] -= a1 * row0[j];
-        }
-        let d1 = row1[k + 1];
-        if d1 <= 0.0 || !d1.is_finite() {
-            return None;
-        }
-        let r1 = 1.0 / d1;
-        inv_diag[k + 1] = r1;
-        for (off, wi) in below.iter_mut().enumerate() {
-            let i = k + 2 + off;
-            let a = row0[i] * r0;
-            let c = row1[i] * r1;
-            for j in i..N {
-                wi[j] = (wi[j] - a * row0[j]) - c * row1[j];
-            }
-        }
-        for v in &mut row0[k + 1..] {
-            *v *= r0;
-        }
-        for v in &mut row1[k + 2..] {
-            *v *= r1;
-        }
-        k += 2;
-    }
-    if k < N {
-        let d = w[k][k];
-        if d <= 0.0 || !d.is_finite() {
-            return None;
-        }
-        inv_diag[k] = 1.0 / d;
-    }
-    // Uᵀ z = b by rows of U, then D w = z and U x = w.
-    for k in 0..N {
-        let z = x[k];
-        for j in k + 1..N {
-            x[j] -= w[k][j] * z;
-        }
-    }
-    for k in (0..N).rev() {
-        let mut dot = 0.0;
-        for j in (k + 1..N).rev() {
-            dot += w[k][j] * x[j];
-        }
-        x[k] = x[k] * inv_diag[k] - dot;
-    }
-    let screen = pivot_screen(inv_diag);
-    if screen < SCREEN_RCOND {
-        let mut at = 0;
-        for (i, wi) in w.iter().enumerate() {
-            u[at..at + N - i].copy_from_slice(&wi[i..]);
-            at += N - i;
-        }
-    }
-    Some(screen)
-}
+// `ldl_unrolled_1` .. `ldl_unrolled_{UNROLLED_MAX}` and their dispatch `ldl_unrolled`.
+include!(concat!(env!("OUT_DIR"), "/ldl_unrolled.rs"));
 
 /// The factorization of [`factor_and_solve`] in the packed layout, for any n, into `u`.
 fn ldl_packed_dyn(m_upper: &[f64], n: usize, u: &mut [f64], inv_diag: &mut [f64]) -> bool {
@@ -458,7 +347,8 @@ fn ldl_solve_dyn(u: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
         start += len;
     }
     // D w = z, then U x = w, by rows of U: contiguous dot products, from the last unknown
-    // down (see [`ldl_fixed`]).
+    // down, so that each starts on values solved long before and the dependent additions of
+    // successive rows overlap (the other order made one chain of n²/2 additions).
     for k in (0..n).rev() {
         let len = n - k;
         start -= len;
@@ -486,4 +376,76 @@ fn norm1_packed(m_upper: &[f64], n: usize) -> f64 {
                 .sum::<f64>()
         })
         .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The straight-line copies and the loops make the same operations in the same order:
+    /// the same bits, for the factor, the solution and the screen.
+    #[test]
+    fn straight_line_and_loops_agree_bit_for_bit() {
+        let mut seed = 3_u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for n in 1..=UNROLLED_MAX {
+            // B Bᵀ + n I, packed.
+            let b: Vec<f64> = (0..n * n).map(|_| next()).collect();
+            let mut m = Vec::new();
+            for i in 0..n {
+                for j in i..n {
+                    let dot: f64 = (0..n).map(|k| b[i * n + k] * b[j * n + k]).sum();
+                    m.push(dot + if i == j { n as f64 } else { 0.0 });
+                }
+            }
+            let f: Vec<f64> = (0..n).map(|_| next()).collect();
+            let p = m.len();
+            let (mut u1, mut inv1, mut x1) = (vec![0.0; p], vec![0.0; n], f.clone());
+            let screen = ldl_unrolled(n, &m, &mut u1, &mut inv1, &mut x1)
+                .expect("a straight-line size")
+                .expect("SPD");
+            let (mut u2, mut inv2, mut x2) = (vec![0.0; p], vec![0.0; n], f.clone());
+            assert!(ldl_packed_dyn(&m, n, &mut u2, &mut inv2));
+            ldl_solve_dyn(&u2, &inv2, n, &mut x2);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&x1), bits(&x2), "n = {n}: solution");
+            assert_eq!(bits(&inv1), bits(&inv2), "n = {n}: pivots");
+            assert_eq!(screen.to_bits(), pivot_screen(&inv2).to_bits());
+            if screen < SCREEN_RCOND {
+                assert_eq!(bits(&u1), bits(&u2), "n = {n}: factor");
+            }
+        }
+    }
+
+    /// The factor is handed over for the condition estimate when the screen fails.
+    #[test]
+    fn a_failed_screen_hands_over_the_factor() {
+        for n in [2, 7, 20] {
+            // Pivots 1 and 1e-8: the screen is 1e-8 < SCREEN_RCOND.
+            let mut m = Vec::new();
+            for i in 0..n {
+                for j in i..n {
+                    m.push(match (i == j, i == n - 1) {
+                        (true, true) => 1e-8,
+                        (true, false) => 1.0,
+                        _ => 0.0,
+                    });
+                }
+            }
+            let p = m.len();
+            let (mut u1, mut inv1, mut x1) = (vec![0.0; p], vec![0.0; n], vec![1.0; n]);
+            let screen = ldl_unrolled(n, &m, &mut u1, &mut inv1, &mut x1)
+                .expect("a straight-line size")
+                .expect("SPD");
+            assert!(screen < SCREEN_RCOND);
+            let (mut u2, mut inv2) = (vec![0.0; p], vec![0.0; n]);
+            assert!(ldl_packed_dyn(&m, n, &mut u2, &mut inv2));
+            assert_eq!(u1, u2);
+        }
+    }
 }
