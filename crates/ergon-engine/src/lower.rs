@@ -162,6 +162,7 @@ pub fn lower_shared(
             .collect(),
         dynamic_syms: dynamic.iter().copied().collect(),
         dynamic: FxHashMap::default(),
+        frozen_abs: FxHashMap::default(),
         memo: FxHashMap::default(),
         consts: FxHashMap::default(),
         insts: Vec::new(),
@@ -197,6 +198,8 @@ struct Lowerer<'p> {
     slots: FxHashMap<ExprId, u32>,
     dynamic_syms: FxHashSet<ExprId>,
     dynamic: FxHashMap<ExprId, bool>,
+    /// Memo of [`Lowerer::has_frozen_abs`].
+    frozen_abs: FxHashMap<ExprId, bool>,
     memo: FxHashMap<ExprId, Reg>,
     consts: FxHashMap<u64, Reg>,
     insts: Vec<Inst>,
@@ -250,6 +253,62 @@ impl Lowerer<'_> {
         };
         self.dynamic.insert(e, d);
         d
+    }
+
+    /// Whether `e` contains a frozen magnitude (`abs(a)`, or `sign(a, b)`'s `|a|`, with `a`
+    /// changing along the trajectory), which the program computes as `mode·a`.
+    fn has_frozen_abs(&mut self, e: ExprId) -> bool {
+        if !self.freeze {
+            return false;
+        }
+        if let Some(&h) = self.frozen_abs.get(&e) {
+            return h;
+        }
+        let h = match self.pool.node(e) {
+            Node::Num(_) | Node::Sym(_) => false,
+            Node::Fn(f, xs) => {
+                let (f, xs): (Func, Vec<ExprId>) = (*f, xs.to_vec());
+                (matches!(f, Func::Abs | Func::Sign) && self.frozen(xs[0]))
+                    || xs.into_iter().any(|x| self.has_frozen_abs(x))
+            }
+            Node::Add(xs) | Node::Mul(xs) => {
+                let xs: Vec<ExprId> = xs.to_vec();
+                xs.into_iter().any(|x| self.has_frozen_abs(x))
+            }
+            Node::Pow(a, b) | Node::Cmp(_, a, b) | Node::And(a, b) | Node::Or(a, b) => {
+                let (a, b) = (*a, *b);
+                self.has_frozen_abs(a) || self.has_frozen_abs(b)
+            }
+            Node::Not(a) => {
+                let a = *a;
+                self.has_frozen_abs(a)
+            }
+            Node::If(c, a, b) => {
+                let (c, a, b) = (*c, *a, *b);
+                self.has_frozen_abs(c) || self.has_frozen_abs(a) || self.has_frozen_abs(b)
+            }
+        };
+        self.frozen_abs.insert(e, h);
+        h
+    }
+
+    /// The register of the base `b` of a root (`sqrt`, `x^(p/q)` with q > 1, `x^0.5`).
+    ///
+    /// A frozen magnitude is `mode·a`, which goes negative when `a` crosses zero inside a
+    /// step, before the switch is located; so does it when the located state is on the far
+    /// side by a rounding. Under a root that is a NaN, and no step across the crossing can be
+    /// completed, so that the crossing is never found (an orifice law
+    /// `sqrt(2*abs(dp)/rho)*sign(1, dp)` stopped the DDTS table's run as a chamber emptied).
+    /// Such a base is clamped at zero: the same value wherever the root is defined, and a
+    /// continuous continuation beyond the crossing.
+    fn root_base(&mut self, b: ExprId) -> Result<Reg, UnboundSymbol> {
+        let rb = self.expr(b)?;
+        if self.has_frozen_abs(b) {
+            let zero = self.constant(0.0);
+            Ok(self.push(Inst::Max(rb, zero)))
+        } else {
+            Ok(rb)
+        }
     }
 
     /// A new frozen discontinuity with guard quantity `g` (or the shared mode of `key`);
@@ -437,7 +496,11 @@ impl Lowerer<'_> {
 
     /// `b^(p/q)` for p > 0.
     fn power_abs(&mut self, b: ExprId, p: i64, q: i64) -> Result<Reg, UnboundSymbol> {
-        let rb = self.expr(b)?;
+        let rb = if q == 1 {
+            self.expr(b)?
+        } else {
+            self.root_base(b)?
+        };
         Ok(match (p, q) {
             (p, 1) => self.powi(rb, p),
             (1, 2) => self.push(Inst::Unary(UnaryFn::Sqrt, rb)),
@@ -475,8 +538,14 @@ impl Lowerer<'_> {
                 let one = self.constant(1.0);
                 Ok(self.push(Inst::Div(one, d)))
             }
-            _ => {
-                let rb = self.expr(b)?;
+            other => {
+                // A fractional constant exponent is a root, whose base is guarded like one.
+                let fractional = other.is_some_and(|v| v.to_f64().fract() != 0.0);
+                let rb = if fractional {
+                    self.root_base(b)?
+                } else {
+                    self.expr(b)?
+                };
                 let rx = self.expr(x)?;
                 Ok(self.push(Inst::Powf(rb, rx)))
             }
@@ -497,7 +566,11 @@ impl Lowerer<'_> {
             _ => None,
         };
         if let Some(u) = simple {
-            let a = self.expr(args[0])?;
+            let a = if u == UnaryFn::Sqrt {
+                self.root_base(args[0])?
+            } else {
+                self.expr(args[0])?
+            };
             return Ok(self.push(Inst::Unary(u, a)));
         }
         match f {

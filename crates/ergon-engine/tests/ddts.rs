@@ -484,3 +484,43 @@ fn a_tilted_initial_pose_with_the_filter_and_frozen_masses_stays_at_rest() {
     y[coord_index(&c, "th")] += 0.05;
     assert_eq!(sys.mass_upper(0.0, &y), m0);
 }
+
+#[test]
+fn a_chamber_emptied_by_an_extreme_command_is_integrated_through_zero_pressure() {
+    // A 3 in/s command on one channel with a 60 rad/s filter drives P1 of actuators 6 and 3
+    // to the return pressure (zero) at 0.056 s: the valve law's sqrt(2*abs(dp1)/PS) is
+    // stepped across dp1 = 0 (the run stopped there with a NaN derivative of P1[6] before),
+    // and the §5 pressure-floor warning reports it.
+    let c = compile();
+    let opts = set(&[("DLTAI[2]", 3.0), ("OMEGAC", 60.0)]);
+    let (values, _, method, settings) = c.prepare(&opts).expect("prepares");
+    let settings = Settings {
+        t1: 0.15,
+        ..settings
+    };
+    let run = c.run_with(&values, &settings, method);
+    assert!(
+        run.failure.is_none(),
+        "{:?}",
+        run.failure.map(|f| f.message)
+    );
+    let last = run.rows.last().unwrap();
+    assert!((last[0] - 0.15).abs() < 1e-12);
+    assert!(last.iter().all(|v| v.is_finite()));
+    let fell: Vec<&str> = run.warnings.iter().map(|w| w.message.as_str()).collect();
+    assert!(
+        fell.iter()
+            .any(|m| m.starts_with("ACTUATOR 6: A CHAMBER PRESSURE FELL BELOW ZERO")),
+        "{fell:?}"
+    );
+    // Without the pressure floor (PFLOOR = 0) the chamber goes on below zero, as the warning
+    // says, and recovers.
+    let k = column(&run.columns, "P1[6]");
+    let low = run.rows.iter().map(|r| r[k]).fold(f64::INFINITY, f64::min);
+    eprintln!("lowest P1[6]: {low:.1} psi, at 0.15 s {:.1} psi", last[k]);
+    assert!(
+        low < 0.0 && last[k] > 0.0,
+        "lowest P1[6] = {low}, last {}",
+        last[k]
+    );
+}

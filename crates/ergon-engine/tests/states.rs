@@ -201,3 +201,46 @@ output v', z
         assert!((row[2] - 3.0 * (2.0 * t).sin()).abs() < 1e-9, "{row:?}");
     }
 }
+
+/// A tank drained by a pump (c) and an orifice (k): `h' = -c - k·sqrt|h|·sign(h)` passes
+/// through h = 0 at t0 = 2 − ln 3 and settles at −(c/k)². The orifice's `abs` is frozen
+/// (`mode·h`), and a step across h = 0 made it negative under the square root before the
+/// switch was located: the run stopped with a NaN there. Both sides follow the implicit
+/// analytic solution t(h).
+#[test]
+fn an_orifice_law_is_integrated_through_zero_head() {
+    let (k, c) = (1.0_f64, 0.5_f64);
+    let t0 = (2.0 / k) * (1.0 - (c / k) * ((c + k) / c).ln());
+    let t_of = |h: f64| {
+        if h >= 0.0 {
+            let s = h.sqrt();
+            (2.0 / k) * ((1.0 - s) - (c / k) * ((c + k) / (c + k * s)).ln())
+        } else {
+            let r = (-h).sqrt();
+            t0 + (2.0 / k) * (-r - (c / k) * (1.0 - k * r / c).ln())
+        }
+    };
+    for law in ["sqrt(abs(h))*sign(1, h)", "abs(h)^0.5*sign(1, h)"] {
+        let src = format!(
+            "param k = 1, c = 0.5\nstate h = 1 : h' = -c - k*{law}\n\
+             sim stop = 3, print = 0.1, rtol = 1e-10, atol = 1e-12\noutput h\n"
+        );
+        for backend in [Backend::Jit, Backend::Interpreter] {
+            let run = compile_src(&src, backend)
+                .run(&RunOptions::default())
+                .unwrap();
+            assert!(
+                run.failure.is_none(),
+                "{law}: {:?}",
+                run.failure.map(|f| f.message)
+            );
+            assert_eq!(run.rows.len(), 31);
+            assert!(run.stats.switches >= 1, "{law}: the sign of h switched");
+            for (row, h) in run.rows.iter().zip(column(&run, "h")) {
+                let t = row[0];
+                assert!((t_of(h) - t).abs() < 1e-7, "{law}: h = {h} at t = {t}");
+            }
+            assert!(column(&run, "h")[30] < -0.2, "{law}: h settles below zero");
+        }
+    }
+}
