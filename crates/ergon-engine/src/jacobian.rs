@@ -206,15 +206,7 @@ pub(crate) fn solve_columns(
     if n == 0 {
         return Ok(Vec::new());
     }
-    let mut m = DMatrix::<f64>::zeros(n, n);
-    let mut k = 0;
-    for i in 0..n {
-        for j in i..n {
-            m[(i, j)] = m_upper[k];
-            m[(j, i)] = m_upper[k];
-            k += 1;
-        }
-    }
+    let m = ergon_solve::symmetric_from_packed(n, m_upper);
     let rhs = DMatrix::from_row_slice(n, cols, b);
     let x = match m.clone().cholesky() {
         Some(c) => c.solve(&rhs),

@@ -36,7 +36,7 @@ mod tableau;
 pub use dop853::DOP853;
 pub use driver::{integrate, integrate_partial, Observer};
 pub use error::IntegrationError;
-pub use mass::{LinearError, MassSolver, RCOND_MIN};
+pub use mass::{symmetric_from_packed, LinearError, MassSolver, RCOND_MIN};
 pub use method::Method;
 pub use settings::{ErrorNorm, Flow, Settings, Stats};
 pub use system::{OdeSystem, SystemError};

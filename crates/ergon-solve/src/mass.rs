@@ -149,16 +149,7 @@ impl MassSolver {
         if !all_finite(m_upper) {
             return Err(LinearError::Singular);
         }
-        let mut m = DMatrix::zeros(n, n);
-        let mut k = 0;
-        for i in 0..n {
-            for j in i..n {
-                m[(i, j)] = m_upper[k];
-                m[(j, i)] = m_upper[k];
-                k += 1;
-            }
-        }
-        let lu = LU::new(m);
+        let lu = LU::new(symmetric_from_packed(n, m_upper));
         if !lu.is_invertible() {
             return Err(LinearError::Singular);
         }
@@ -245,6 +236,24 @@ impl MassSolver {
         let alt = 2.0 * x.iter().map(|v| v.abs()).sum::<f64>() / (3.0 * n as f64);
         Some(est.max(alt))
     }
+}
+
+/// The symmetric n×n matrix of a row-major packed upper triangle (the layout of
+/// [`MassSolver::solve`]: (0,0), (0,1) .. (0,n-1), (1,1), ..).
+///
+/// # Panics
+/// If `upper` has fewer than n(n+1)/2 entries.
+pub fn symmetric_from_packed(n: usize, upper: &[f64]) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(n, n);
+    let mut k = 0;
+    for i in 0..n {
+        for j in i..n {
+            m[(i, j)] = upper[k];
+            m[(j, i)] = upper[k];
+            k += 1;
+        }
+    }
+    m
 }
 
 /// Whether every entry is finite; without an early exit, so that it compiles to a few vector

@@ -91,17 +91,8 @@ pub fn param(c: &Compiled, values: &Values, name: &str) -> f64 {
 
 /// Unpack a row-major packed upper triangle into a symmetric matrix.
 pub fn unpack(n: usize, upper: &[f64]) -> DMatrix<f64> {
-    let mut m = DMatrix::zeros(n, n);
-    let mut k = 0;
-    for i in 0..n {
-        for j in i..n {
-            m[(i, j)] = upper[k];
-            m[(j, i)] = upper[k];
-            k += 1;
-        }
-    }
-    assert_eq!(k, upper.len());
-    m
+    assert_eq!(n * (n + 1) / 2, upper.len());
+    ergon_solve::symmetric_from_packed(n, upper)
 }
 
 /// A small deterministic generator (no dependency), uniform in [-1, 1).
