@@ -194,6 +194,7 @@ const MODELS: &[&str] = &[
     "models/double_pendulum.erg",
     "models/nlink5.erg",
     "models/sawtooth.erg",
+    "models/orifice_damper.erg",
 ];
 
 fn method_opts(method: &str) -> RunOptions {

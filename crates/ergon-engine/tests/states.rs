@@ -244,3 +244,39 @@ fn an_orifice_law_is_integrated_through_zero_head() {
         }
     }
 }
+
+/// `models/orifice_damper.erg` with the damper's work as a state: T + V + W stays at the
+/// initial energy while the speed passes through zero at every turn (the frozen `abs(x')`
+/// under the root stopped the run at its first step before), and the motion decays.
+#[test]
+fn an_orifice_damper_conserves_energy_plus_its_work() {
+    let model = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/orifice_damper.erg"
+    ))
+    .unwrap();
+    let src = format!("{model}state W = 0 : W' = c*abs(x')^1.5\noutput E = T + V + W\n");
+    for backend in [Backend::Jit, Backend::Interpreter] {
+        let run = compile_src(&src, backend)
+            .run(&RunOptions::default())
+            .unwrap();
+        assert!(
+            run.failure.is_none(),
+            "{:?}",
+            run.failure.map(|f| f.message)
+        );
+        assert_eq!(run.rows.len(), 41);
+        assert!(run.stats.switches >= 4, "{} switches", run.stats.switches);
+        let e0 = 0.5 * 40.0 * 0.1 * 0.1;
+        for (row, e) in run.rows.iter().zip(column(&run, "E")) {
+            // The global error of rtol 1e-10 over 2 s: 1.4e-8 at the end.
+            assert!((e - e0).abs() < 1e-7 * e0, "E = {e} at t = {}", row[0]);
+        }
+        let x = column(&run, "x");
+        let late = x[30..].iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        assert!(
+            late < 0.05,
+            "the motion decays: |x| up to {late} after 1.5 s"
+        );
+    }
+}
