@@ -202,6 +202,22 @@ output v', z
     }
 }
 
+/// The runs of `src` by the compiled code and by the interpreter, each to its end.
+fn complete_runs(src: &str) -> Vec<ergon_engine::Run> {
+    [Backend::Jit, Backend::Interpreter]
+        .into_iter()
+        .map(|backend| {
+            let run = compile_src(src, backend)
+                .run(&RunOptions::default())
+                .unwrap();
+            if let Some(f) = &run.failure {
+                panic!("{backend:?}: {}", f.message);
+            }
+            run
+        })
+        .collect()
+}
+
 /// A tank drained by a pump (c) and an orifice (k): `h' = -c - k·sqrt|h|·sign(h)` passes
 /// through h = 0 at t0 = 2 − ln 3 and settles at −(c/k)². The orifice's `abs` is frozen
 /// (`mode·h`), and a step across h = 0 made it negative under the square root before the
@@ -225,15 +241,7 @@ fn an_orifice_law_is_integrated_through_zero_head() {
             "param k = 1, c = 0.5\nstate h = 1 : h' = -c - k*{law}\n\
              sim stop = 3, print = 0.1, rtol = 1e-10, atol = 1e-12\noutput h\n"
         );
-        for backend in [Backend::Jit, Backend::Interpreter] {
-            let run = compile_src(&src, backend)
-                .run(&RunOptions::default())
-                .unwrap();
-            assert!(
-                run.failure.is_none(),
-                "{law}: {:?}",
-                run.failure.map(|f| f.message)
-            );
+        for run in complete_runs(&src) {
             assert_eq!(run.rows.len(), 31);
             assert!(run.stats.switches >= 1, "{law}: the sign of h switched");
             for (row, h) in run.rows.iter().zip(column(&run, "h")) {
@@ -256,15 +264,7 @@ fn an_orifice_damper_conserves_energy_plus_its_work() {
     ))
     .unwrap();
     let src = format!("{model}state W = 0 : W' = c*abs(x')^1.5\noutput E = T + V + W\n");
-    for backend in [Backend::Jit, Backend::Interpreter] {
-        let run = compile_src(&src, backend)
-            .run(&RunOptions::default())
-            .unwrap();
-        assert!(
-            run.failure.is_none(),
-            "{:?}",
-            run.failure.map(|f| f.message)
-        );
+    for run in complete_runs(&src) {
         assert_eq!(run.rows.len(), 41);
         assert!(run.stats.switches >= 4, "{} switches", run.stats.switches);
         let e0 = 0.5 * 40.0 * 0.1 * 0.1;
