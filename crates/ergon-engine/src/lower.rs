@@ -226,6 +226,13 @@ impl Lowerer<'_> {
         r
     }
 
+    /// The operands of `e`'s node, in order.
+    fn children(&self, e: ExprId) -> Vec<ExprId> {
+        let mut xs = Vec::new();
+        self.pool.node(e).for_each_child(|x| xs.push(x));
+        xs
+    }
+
     /// Whether `e` changes along a trajectory (depends on a dynamic symbol).
     fn is_dynamic(&mut self, e: ExprId) -> bool {
         if let Some(&d) = self.dynamic.get(&e) {
@@ -234,22 +241,7 @@ impl Lowerer<'_> {
         let d = match self.pool.node(e) {
             Node::Num(_) => false,
             Node::Sym(_) => self.dynamic_syms.contains(&e),
-            Node::Add(xs) | Node::Mul(xs) | Node::Fn(_, xs) => {
-                let xs: Vec<ExprId> = xs.to_vec();
-                xs.into_iter().any(|x| self.is_dynamic(x))
-            }
-            Node::Pow(a, b) | Node::Cmp(_, a, b) | Node::And(a, b) | Node::Or(a, b) => {
-                let (a, b) = (*a, *b);
-                self.is_dynamic(a) || self.is_dynamic(b)
-            }
-            Node::Not(a) => {
-                let a = *a;
-                self.is_dynamic(a)
-            }
-            Node::If(c, a, b) => {
-                let (c, a, b) = (*c, *a, *b);
-                self.is_dynamic(c) || self.is_dynamic(a) || self.is_dynamic(b)
-            }
+            _ => self.children(e).into_iter().any(|x| self.is_dynamic(x)),
         };
         self.dynamic.insert(e, d);
         d
@@ -264,30 +256,12 @@ impl Lowerer<'_> {
         if let Some(&h) = self.frozen_abs.get(&e) {
             return h;
         }
-        let h = match self.pool.node(e) {
-            Node::Num(_) | Node::Sym(_) => false,
-            Node::Fn(f, xs) => {
-                let (f, xs): (Func, Vec<ExprId>) = (*f, xs.to_vec());
-                (matches!(f, Func::Abs | Func::Sign) && self.frozen(xs[0]))
-                    || xs.into_iter().any(|x| self.has_frozen_abs(x))
-            }
-            Node::Add(xs) | Node::Mul(xs) => {
-                let xs: Vec<ExprId> = xs.to_vec();
-                xs.into_iter().any(|x| self.has_frozen_abs(x))
-            }
-            Node::Pow(a, b) | Node::Cmp(_, a, b) | Node::And(a, b) | Node::Or(a, b) => {
-                let (a, b) = (*a, *b);
-                self.has_frozen_abs(a) || self.has_frozen_abs(b)
-            }
-            Node::Not(a) => {
-                let a = *a;
-                self.has_frozen_abs(a)
-            }
-            Node::If(c, a, b) => {
-                let (c, a, b) = (*c, *a, *b);
-                self.has_frozen_abs(c) || self.has_frozen_abs(a) || self.has_frozen_abs(b)
-            }
+        let magnitude = match self.pool.node(e) {
+            Node::Fn(Func::Abs | Func::Sign, xs) => Some(xs[0]),
+            _ => None,
         };
+        let h = magnitude.is_some_and(|a| self.frozen(a))
+            || self.children(e).into_iter().any(|x| self.has_frozen_abs(x));
         self.frozen_abs.insert(e, h);
         h
     }
