@@ -64,6 +64,17 @@ fn available(lang: Lang) -> bool {
 
 /// Builds (if needed) and runs the program with `--full`; returns its stdout.
 fn build_and_run(lang: Lang, source: &str, dir: &Path) -> String {
+    let out = build_and_spawn(lang, source, dir);
+    assert!(
+        out.status.success(),
+        "the {lang:?} program failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Builds (if needed) and runs the program with `--full`, whatever its exit status.
+fn build_and_spawn(lang: Lang, source: &str, dir: &Path) -> std::process::Output {
     let src = dir.join(format!("prog.{}", lang.extension()));
     std::fs::write(&src, source).unwrap();
     let exe = dir.join("prog");
@@ -98,7 +109,7 @@ fn build_and_run(lang: Lang, source: &str, dir: &Path) -> String {
         )),
         Lang::Python => None,
     };
-    let out = match build {
+    match build {
         Some((tool, args)) => {
             assert!(
                 have(tool),
@@ -122,14 +133,7 @@ fn build_and_run(lang: Lang, source: &str, dir: &Path) -> String {
             .arg("--full")
             .output()
             .unwrap(),
-    };
-    assert!(
-        out.status.success(),
-        "{} failed:\n{}",
-        src.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+    }
 }
 
 /// The numeric rows of a printed table (the title and header lines are skipped).
@@ -390,5 +394,53 @@ fn deck_settings_agree_with_ergon_run() {
                 compare(model, m, lang, &c, opts);
             }
         }
+    }
+}
+
+#[test]
+fn a_badly_conditioned_mass_matrix_stops_every_program_as_it_stops_ergon_run() {
+    // M = [[1, 1], [1, 1 + e]]: its second pivot is e = 1e-15 (1.1e-15 after rounding).
+    let text = "title \"badly conditioned\"\nparam e = 1e-15\n\
+                coord x = 0, x' = 1\ncoord y = 0, y' = 0\n\
+                T = 1/2*(x' + y')^2 + 1/2*e*y'^2\nV = 1/2*x^2 + 1/2*y^2\n\
+                sim stop = 1, print = 0.5\noutput x, y\n";
+    let loaded = ergon_engine::load(text).unwrap_or_else(|d| panic!("{d:?}"));
+    let c = ergon_engine::compile(loaded.model, Backend::Jit).expect("compiles");
+    let failure = c
+        .run(&RunOptions::default())
+        .unwrap()
+        .failure
+        .expect("refused");
+    assert_eq!(failure.t, 0.0);
+    assert!(
+        failure.message.contains("badly conditioned"),
+        "{}",
+        failure.message
+    );
+    for lang in [Lang::C, Lang::Fortran, Lang::Rust, Lang::Python] {
+        if !available(lang) {
+            continue;
+        }
+        let opts = EmitOptions {
+            lang,
+            run: RunOptions::default(),
+            format: None,
+            source_name: "badly.erg".to_string(),
+            equations: None,
+            column_names: None,
+        };
+        let source = emit(&c, &opts).expect("emits");
+        let dir = scratch();
+        let out = build_and_spawn(lang, &source, &dir);
+        let _ = std::fs::remove_dir_all(&dir);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{lang:?}: {err}");
+        let want =
+            "error: the simulation failed: the mass matrix is badly conditioned (pivot ratio ";
+        assert!(err.starts_with(want), "{lang:?}: {err}");
+        let ratio = err[want.len()..].split(')').next().unwrap_or("");
+        let ratio: f64 = ratio.parse().unwrap_or_else(|_| panic!("{lang:?}: {err}"));
+        assert!((ratio - 1.1e-15).abs() < 0.1e-15, "{lang:?}: {ratio}");
+        assert!(err.contains(" at t = 0"), "{lang:?}: {err}");
     }
 }

@@ -46,8 +46,14 @@ static double distance(int kind, double mode, double g) {
     }
 }
 
+/* Below this ratio of the smallest to the largest pivot (an upper bound of the reciprocal
+ * condition number) a solve is refused, as `ergon run` refuses it. */
+#define PIVOT_RATIO_MIN 1e-13
+static double pivot_ratio;
+
 /* Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is positive
- * definite, otherwise LU with partial pivoting. Returns 0, or 1 when M is singular. */
+ * definite, otherwise LU with partial pivoting. Returns 0, 1 when M is singular, or 2 when
+ * it is badly conditioned (pivot_ratio below PIVOT_RATIO_MIN). */
 static int solve_mass(const double *mu, double *f) {
     static double a[N * N], b[N];
     static int piv[N];
@@ -69,6 +75,10 @@ static int solve_mass(const double *mu, double *f) {
         } else spd = 0;
     }
     if (spd) {
+        double lo = INFINITY, hi = 0.0;
+        for (int i = 0; i < N; i++) { lo = fmin(lo, a[i * N + i]); hi = fmax(hi, a[i * N + i]); }
+        pivot_ratio = (lo / hi) * (lo / hi);       /* of D in M = L D L^T */
+        if (pivot_ratio < PIVOT_RATIO_MIN) return 2;
         for (int i = 0; i < N; i++) {              /* L z = f */
             f[i] /= a[i * N + i];
             for (int r = i + 1; r < N; r++) f[r] -= a[r * N + i] * f[i];
@@ -96,6 +106,10 @@ static int solve_mass(const double *mu, double *f) {
                 for (int c = i + 1; c < N; c++) a[r * N + c] -= l * a[i * N + c];
             }
         }
+        double lo = INFINITY, hi = 0.0;
+        for (int i = 0; i < N; i++) { lo = fmin(lo, fabs(a[i * N + i])); hi = fmax(hi, fabs(a[i * N + i])); }
+        pivot_ratio = lo / hi;
+        if (pivot_ratio < PIVOT_RATIO_MIN) return 2;
         for (int i = 0; i < N; i++) b[i] = f[i];
         for (int i = 0; i < N; i++) { double s = b[i]; b[i] = b[piv[i]]; b[piv[i]] = s; }
         for (int i = 0; i < N; i++)
@@ -127,7 +141,12 @@ static int rhs_with(double t, const double *y, double *dy, const double *md, cha
                     STATE_NAMES[i], dyn_out[NM + i]);
             return 1;
         }
-    if (solve_mass(dyn_out, dy + N)) { strcpy(msg, "the mass matrix is singular"); return 1; }
+    int solved = solve_mass(dyn_out, dy + N);
+    if (solved == 1) { strcpy(msg, "the mass matrix is singular"); return 1; }
+    if (solved == 2) {
+        sprintf(msg, "the mass matrix is badly conditioned (pivot ratio %.1e)", pivot_ratio);
+        return 1;
+    }
     return 0;
 }
 

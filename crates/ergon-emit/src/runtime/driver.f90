@@ -137,15 +137,20 @@ contains
   end subroutine fill
 
   ! Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is positive
-  ! definite, otherwise LU with partial pivoting. ok is false when M is singular.
-  subroutine solve_mass(mu, x, ok)
+  ! definite, otherwise LU with partial pivoting. status is 0, 1 when M is singular, or 2
+  ! when it is badly conditioned: ratio, the smallest over the largest pivot (an upper bound
+  ! of the reciprocal condition number), below pivot_ratio_min, as `ergon run` refuses it.
+  subroutine solve_mass(mu, x, status, ratio)
     real(dp), intent(in) :: mu(:)
     real(dp), intent(inout) :: x(n)
-    logical, intent(out) :: ok
+    integer, intent(out) :: status
+    real(dp), intent(out) :: ratio
+    real(dp), parameter :: pivot_ratio_min = 1.0e-13_dp
     real(dp) :: a(n, n), row(n), factor, diag, d, s, l
     integer :: i, j, kk, r, c, p, piv(n)
     logical :: spd
-    ok = .false.
+    status = 1
+    ratio = 0.0_dp
     call fill(mu, a)
     if (any(.not. ieee_is_finite(x))) return
     spd = .true.
@@ -169,6 +174,11 @@ contains
       end if
     end do
     if (spd) then
+      ratio = (minval([(a(i, i), i = 1, n)]) / maxval([(a(i, i), i = 1, n)]))**2   ! of D
+      if (ratio < pivot_ratio_min) then
+        status = 2
+        return
+      end if
       do i = 1, n                      ! L z = f
         x(i) = x(i) / a(i, i)
         do r = i + 1, n
@@ -203,6 +213,11 @@ contains
           end do
         end do
       end do
+      ratio = minval([(abs(a(i, i)), i = 1, n)]) / maxval([(abs(a(i, i)), i = 1, n)])
+      if (ratio < pivot_ratio_min) then
+        status = 2
+        return
+      end if
       do i = 1, n
         s = x(i); x(i) = x(piv(i)); x(piv(i)) = s
       end do
@@ -218,7 +233,7 @@ contains
         x(i) = x(i) / a(i, i)
       end do
     end if
-    ok = all(ieee_is_finite(x))
+    if (all(ieee_is_finite(x))) status = 0
   end subroutine solve_mass
 
   ! y' at (t, y) with the modes md; msg is empty on success, else says why there is none.
@@ -226,9 +241,9 @@ contains
     real(dp), intent(in) :: t, y(ny), md(nga)
     real(dp), intent(out) :: dy(ny)
     character(len=:), allocatable, intent(out) :: msg
-    real(dp) :: out(ndyn + 1), x(n)
-    integer :: i, j, k
-    logical :: ok
+    real(dp) :: out(ndyn + 1), x(n), ratio
+    integer :: i, j, k, status
+    character(len=16) :: buf
     msg = ''
     call dynamics(t, y, md, out)
     k = 1
@@ -249,9 +264,13 @@ contains
       end if
     end do
     x = out(nm + 1:nm + n)
-    call solve_mass(out(1:nm), x, ok)
-    if (.not. ok) then
+    call solve_mass(out(1:nm), x, status, ratio)
+    if (status == 1) then
       msg = 'the mass matrix is singular'
+      return
+    else if (status == 2) then
+      write (buf, '(es9.1e3)') ratio
+      msg = 'the mass matrix is badly conditioned (pivot ratio '//trim(adjustl(buf))//')'
       return
     end if
     dy(1:n) = y(n + 1:ny)

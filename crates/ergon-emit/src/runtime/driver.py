@@ -57,9 +57,27 @@ def f64_max(a, b):
     return a if a > b else b
 
 
+# Below this ratio of the smallest to the largest pivot (an upper bound of the reciprocal
+# condition number) a solve is refused, as `ergon run` refuses it.
+PIVOT_RATIO_MIN = 1e-13
+SINGULAR = "the mass matrix is singular"
+
+
+def pivot_ratio(pivots):
+    """The smallest over the largest of the pivots' magnitudes."""
+    lo, hi = math.inf, 0.0
+    for d in pivots:
+        lo, hi = f64_min(lo, abs(d)), f64_max(hi, abs(d))
+    return e_div(lo, hi)
+
+
+def badly_conditioned(ratio):
+    return f"the mass matrix is badly conditioned (pivot ratio {ratio:.1e})"
+
+
 def solve_mass(mu, f):
     """Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is
-    positive definite, otherwise LU with partial pivoting. None when M is singular."""
+    positive definite, otherwise LU with partial pivoting. (x, None), or (None, why)."""
     a = [[0.0] * N for _ in range(N)]
     k = 0
     for i in range(N):
@@ -68,7 +86,7 @@ def solve_mass(mu, f):
             a[j][i] = mu[k]
             k += 1
     if any(not math.isfinite(v) for v in f):
-        return None
+        return None, SINGULAR
     spd = True
     for j in range(N):
         for kk in range(j):
@@ -86,6 +104,10 @@ def solve_mass(mu, f):
             break
     x = list(f)
     if spd:
+        # Of D in M = L D L^T.
+        ratio = pivot_ratio(a[i][i] for i in range(N)) ** 2
+        if ratio < PIVOT_RATIO_MIN:
+            return None, badly_conditioned(ratio)
         for i in range(N):
             x[i] = e_div(x[i], a[i][i])
             for r in range(i + 1, N):
@@ -113,12 +135,15 @@ def solve_mass(mu, f):
                 a[i], a[p] = a[p], a[i]
             d = a[i][i]
             if d == 0.0:
-                return None
+                return None, SINGULAR
             for r in range(i + 1, N):
                 l = a[r][i] / d
                 a[r][i] = l
                 for c in range(i + 1, N):
                     a[r][c] -= l * a[i][c]
+        ratio = pivot_ratio(a[i][i] for i in range(N))
+        if ratio < PIVOT_RATIO_MIN:
+            return None, badly_conditioned(ratio)
         for i in range(N):
             x[i], x[piv[i]] = x[piv[i]], x[i]
         for i in range(N):
@@ -129,8 +154,8 @@ def solve_mass(mu, f):
                 x[i] -= a[i][c] * x[c]
             x[i] = e_div(x[i], a[i][i])
     if any(not math.isfinite(v) for v in x):
-        return None
-    return x
+        return None, SINGULAR
+    return x, None
 
 
 def rhs_with(t, y, md):
@@ -146,9 +171,9 @@ def rhs_with(t, y, md):
         if not math.isfinite(out[NM + i]):
             return None, (f"the right-hand side of the equation of `{STATE_NAMES[i]}` "
                           f"(forces and velocity terms) is {out[NM + i]}")
-    qdd = solve_mass(out[:NM], out[NM:NM + N])
+    qdd, why = solve_mass(out[:NM], out[NM:NM + N])
     if qdd is None:
-        return None, "the mass matrix is singular"
+        return None, why
     return list(y[N:]) + qdd, None
 
 

@@ -39,9 +39,25 @@ fn distance(kind: u8, mode: f64, g: f64) -> f64 {
     }
 }
 
+/// Below this ratio of the smallest to the largest pivot (an upper bound of the reciprocal
+/// condition number) a solve is refused, as `ergon run` refuses it.
+const PIVOT_RATIO_MIN: f64 = 1e-13;
+
+const SINGULAR: &str = "the mass matrix is singular";
+
+/// The smallest over the largest of the pivots' magnitudes.
+fn pivot_ratio(pivots: impl Iterator<Item = f64>) -> f64 {
+    let (lo, hi) = pivots.fold((f64::INFINITY, 0.0_f64), |(lo, hi), d| {
+        (lo.min(d.abs()), hi.max(d.abs()))
+    });
+    lo / hi
+}
+
 /// Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is positive
-/// definite, otherwise LU with partial pivoting. `None` when M is singular.
-fn solve_mass(mu: &[f64], f: &[f64]) -> Option<[f64; N]> {
+/// definite, otherwise LU with partial pivoting. The message when M is singular or badly
+/// conditioned.
+fn solve_mass(mu: &[f64], f: &[f64]) -> Result<[f64; N], String> {
+    let badly = |ratio: f64| format!("the mass matrix is badly conditioned (pivot ratio {ratio:.1e})");
     let mut a = [[0.0f64; N]; N];
     let fill = |a: &mut [[f64; N]; N]| {
         let mut k = 0;
@@ -55,7 +71,7 @@ fn solve_mass(mu: &[f64], f: &[f64]) -> Option<[f64; N]> {
     };
     fill(&mut a);
     if f.iter().any(|v| !v.is_finite()) {
-        return None;
+        return Err(SINGULAR.to_string());
     }
     let mut x = [0.0f64; N];
     x.copy_from_slice(&f[..N]);
@@ -80,6 +96,11 @@ fn solve_mass(mu: &[f64], f: &[f64]) -> Option<[f64; N]> {
         }
     }
     if spd {
+        // Of D in M = L D L^T.
+        let ratio = pivot_ratio((0..N).map(|i| a[i][i])).powi(2);
+        if ratio < PIVOT_RATIO_MIN {
+            return Err(badly(ratio));
+        }
         for i in 0..N {
             x[i] /= a[i][i];
             for r in i + 1..N {
@@ -107,7 +128,7 @@ fn solve_mass(mu: &[f64], f: &[f64]) -> Option<[f64; N]> {
             a.swap(i, p);
             let d = a[i][i];
             if d == 0.0 {
-                return None;
+                return Err(SINGULAR.to_string());
             }
             for r in i + 1..N {
                 let l = a[r][i] / d;
@@ -116,6 +137,10 @@ fn solve_mass(mu: &[f64], f: &[f64]) -> Option<[f64; N]> {
                     a[r][c] -= l * a[i][c];
                 }
             }
+        }
+        let ratio = pivot_ratio((0..N).map(|i| a[i][i]));
+        if ratio < PIVOT_RATIO_MIN {
+            return Err(badly(ratio));
         }
         for i in 0..N {
             x.swap(i, piv[i]);
@@ -133,9 +158,9 @@ fn solve_mass(mu: &[f64], f: &[f64]) -> Option<[f64; N]> {
         }
     }
     if x.iter().any(|v| !v.is_finite()) {
-        return None;
+        return Err(SINGULAR.to_string());
     }
-    Some(x)
+    Ok(x)
 }
 
 /// y' at (t, y) with the modes `md`, or why there is none.
@@ -160,7 +185,7 @@ fn rhs_with(t: f64, y: &[f64], dy: &mut [f64], md: &[f64]) -> Result<(), String>
             ));
         }
     }
-    let qdd = solve_mass(&out[..NM], &out[NM..NM + N]).ok_or("the mass matrix is singular")?;
+    let qdd = solve_mass(&out[..NM], &out[NM..NM + N])?;
     dy[..N].copy_from_slice(&y[N..]);
     dy[N..].copy_from_slice(&qdd);
     Ok(())
