@@ -14,7 +14,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use ergon_cards::{Action, DataSet, GroupSpec, Layout, ParamFile};
-use ergon_engine::{Backend, RunOptions};
+use ergon_engine::{Backend, FailureKind, RunOptions};
 use ergon_model::{Model, Output};
 use ergon_output::Table;
 use ergon_sweep::{Case, Omega, ResponseRequest, Status, SweepError, SweepSpec};
@@ -33,14 +33,6 @@ pub const MASS_MATRIX_MESSAGE: &str = "ERROR WHILE INVERTING MASS MATRIX...GO TO
 /// The report's message for a failed integration at time `t`.
 pub fn integration_message(t: f64) -> String {
     format!("THE INTEGRATION HAS FAILED AT T = {t:.4}. ABORT AND GO TO NEXT CASE.")
-}
-
-/// Whether an engine message is a failed mass-matrix solve. The engine reports these as
-/// text (`the mass matrix is singular ...`, `... badly conditioned ...`), so the test is on
-/// the wording; `tests/cards.rs` pins it.
-fn is_mass_matrix_failure(message: &str) -> bool {
-    message.contains("mass matrix is singular")
-        || message.contains("mass matrix is badly conditioned")
 }
 
 /// The columns of a group: its frames' columns, or for a `states` group every state of the
@@ -473,11 +465,11 @@ impl SetRun<'_> {
             let stem = file.trim_end_matches(".csv").to_string();
             let who = describe(&report.case, &swept);
             let mut errors = Vec::new();
-            let (rows, ended_early, failure_t) = match &report.run {
+            let (rows, ended_early, failure) = match &report.run {
                 Some(run) => (
                     run.rows.as_slice(),
                     run.failure.is_some() || run.stopped.is_some(),
-                    run.failure.as_ref().map(|f| f.t),
+                    run.failure.as_ref().map(|f| (f.t, f.kind)),
                 ),
                 None => (&[][..], true, None),
             };
@@ -508,11 +500,13 @@ impl SetRun<'_> {
             let message = match report.status {
                 Status::Ok => None,
                 Status::Stopped => Some(report.message.clone()),
-                Status::Failed if is_mass_matrix_failure(&report.message) => {
-                    Some(format!("{MASS_MATRIX_MESSAGE} ({})", report.message))
-                }
-                Status::Failed => match failure_t {
-                    Some(t) => Some(format!("{} ({})", integration_message(t), report.message)),
+                Status::Failed => match failure {
+                    Some((_, FailureKind::MassMatrix)) => {
+                        Some(format!("{MASS_MATRIX_MESSAGE} ({})", report.message))
+                    }
+                    Some((t, _)) => {
+                        Some(format!("{} ({})", integration_message(t), report.message))
+                    }
                     None => Some(format!("{}. ABORT AND GO TO NEXT CASE.", report.message)),
                 },
             };

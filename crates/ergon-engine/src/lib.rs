@@ -26,7 +26,7 @@ pub use events::Warning;
 pub use linearize::{Linearization, Oscillation};
 pub use pipeline::{
     compile, lagrangian_system, load, load_module, load_module_with, load_with, Backend, Compiled,
-    EngineError, Loaded, Run, RunFailure, RunOptions,
+    EngineError, FailureKind, Loaded, Run, RunFailure, RunOptions,
 };
 pub use printing::{equations_latex, equations_text};
 pub use system::MechSystem;

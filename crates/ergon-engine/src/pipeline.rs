@@ -4,6 +4,7 @@ use ergon_mech::{Coordinate, Equations, Gradients, LagrangianSystem, MechError};
 use ergon_model::{Model, SimValues, Values, ValuesError};
 use ergon_solve::{
     integrate_partial, ErrorNorm, Flow, IntegrationError, Method, OdeSystem, Settings, Stats,
+    SystemErrorKind,
 };
 use ergon_sym::ExprId;
 use ergon_syntax::{Diagnostic, Span};
@@ -483,6 +484,27 @@ pub struct RunFailure {
     pub t: f64,
     /// What happened, in the user's terms, with the state.
     pub message: String,
+    /// What failed.
+    pub kind: FailureKind,
+}
+
+/// What made a run fail ([`RunFailure::kind`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FailureKind {
+    /// The mass matrix was singular or badly conditioned.
+    MassMatrix,
+    /// The model's evaluation failed otherwise (a value that is not finite, ...).
+    Model,
+    /// The solution or its derivative was not finite.
+    NonFinite,
+    /// The step size collapsed (a singularity of the solution).
+    StepTooSmall,
+    /// The step limit was reached.
+    TooManySteps,
+    /// A switch chattered without the solution moving on.
+    Chattering,
+    /// The settings could not describe a run.
+    InvalidSettings,
 }
 
 /// The result of a run: the output table (possibly cut short), statistics and notices.
@@ -762,8 +784,14 @@ impl Compiled {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        let (t, message) = match e {
-            IntegrationError::System { t, y, source } => (*t, format!("{source} at t = {t} ({})", state(y))),
+        let (t, message, kind) = match e {
+            IntegrationError::System { t, y, source } => {
+                let kind = match source.kind {
+                    SystemErrorKind::MassMatrix => FailureKind::MassMatrix,
+                    SystemErrorKind::Model => FailureKind::Model,
+                };
+                (*t, format!("{source} at t = {t} ({})", state(y)), kind)
+            }
             IntegrationError::NonFinite { t, y, index } => {
                 let n = self.model.coords.len();
                 let what = if *index < n {
@@ -775,13 +803,17 @@ impl Compiled {
                 } else {
                     format!("state {index}")
                 };
-                (*t, format!("{what} is not a finite number at t = {t} ({})", state(y)))
+                (
+                    *t,
+                    format!("{what} is not a finite number at t = {t} ({})", state(y)),
+                    FailureKind::NonFinite,
+                )
             }
             IntegrationError::StepTooSmall { t, y, h } => {
-                (*t, format!("the step size fell to {h:.3e} at t = {t}: the solution may be singular there ({})", state(y)))
+                (*t, format!("the step size fell to {h:.3e} at t = {t}: the solution may be singular there ({})", state(y)), FailureKind::StepTooSmall)
             }
             IntegrationError::TooManySteps { t, y, steps } => {
-                (*t, format!("gave up after {steps} steps at t = {t} ({})", state(y)))
+                (*t, format!("gave up after {steps} steps at t = {t} ({})", state(y)), FailureKind::TooManySteps)
             }
             IntegrationError::Chattering { t, y, guard } => (
                 *t,
@@ -790,9 +822,12 @@ impl Compiled {
                     sys.guard_name(*guard),
                     state(y)
                 ),
+                FailureKind::Chattering,
             ),
-            IntegrationError::InvalidSettings(msg) => (f64::NAN, msg.clone()),
+            IntegrationError::InvalidSettings(msg) => {
+                (f64::NAN, msg.clone(), FailureKind::InvalidSettings)
+            }
         };
-        RunFailure { t, message }
+        RunFailure { t, message, kind }
     }
 }

@@ -248,14 +248,14 @@ impl MechSystem {
             // the entry. Scanning only after a refusal keeps the scan out of every solve.
             self.check_finite()?;
         }
-        solved.map_err(|e| SystemError {
-                message: match e {
-                    LinearError::Singular => "the mass matrix is singular".to_string(),
-                    LinearError::IllConditioned { rcond } => {
-                        format!("the mass matrix is badly conditioned (reciprocal condition number {rcond:.1e})")
-                    }
-                },
+        solved.map_err(|e| {
+            SystemError::mass_matrix(match e {
+                LinearError::Singular => "the mass matrix is singular".to_string(),
+                LinearError::IllConditioned { rcond } => format!(
+                    "the mass matrix is badly conditioned (reciprocal condition number {rcond:.1e})"
+                ),
             })
+        })
     }
 
     /// Sets the rates program's inputs to `(t, y)` and, with `qdd`, the accelerations;
@@ -339,21 +339,17 @@ impl MechSystem {
                 i += 1;
             }
             let j = i + (k - start);
-            return Err(SystemError {
-                message: format!(
-                    "the mass matrix entry M[{}, {}] is {}",
-                    self.names[i], self.names[j], self.outputs[k]
-                ),
-            });
+            return Err(SystemError::new(format!(
+                "the mass matrix entry M[{}, {}] is {}",
+                self.names[i], self.names[j], self.outputs[k]
+            )));
         }
         let f = &self.outputs[self.n_mass..self.n_mass + n];
         if let Some(i) = f.iter().position(|x| !x.is_finite()) {
-            return Err(SystemError {
-                message: format!(
-                    "the right-hand side of the equation of `{}` (forces and velocity terms) is {}",
-                    self.names[i], f[i]
-                ),
-            });
+            return Err(SystemError::new(format!(
+                "the right-hand side of the equation of `{}` (forces and velocity terms) is {}",
+                self.names[i], f[i]
+            )));
         }
         Ok(())
     }
@@ -555,13 +551,11 @@ impl OdeSystem for MechSystem {
             let r = self.rates.as_ref().expect("states have a rates program");
             dy[2 * n..2 * n + ns].copy_from_slice(&r.outputs[..ns]);
             if let Some(i) = r.outputs[..ns].iter().position(|x| !x.is_finite()) {
-                return Err(SystemError {
-                    message: format!(
-                        "the derivative of the state `{}` is {}",
-                        self.names[n + i],
-                        r.outputs[i]
-                    ),
-                });
+                return Err(SystemError::new(format!(
+                    "the derivative of the state `{}` is {}",
+                    self.names[n + i],
+                    r.outputs[i]
+                )));
             }
         }
         Ok(())

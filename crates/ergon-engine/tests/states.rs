@@ -280,3 +280,36 @@ fn an_orifice_damper_conserves_energy_plus_its_work() {
         );
     }
 }
+
+/// A failed run says what failed, for callers that act on it (the DDTS cards print the
+/// report's "error while inverting mass matrix" for a mass-matrix failure).
+#[test]
+fn a_failure_says_what_failed() {
+    use ergon_engine::FailureKind;
+    let kind = |src: &str| {
+        let run = compile_src(src, Backend::Jit)
+            .run(&RunOptions::default())
+            .unwrap();
+        run.failure.expect("the run fails").kind
+    };
+    // The inertia x² vanishes at x = 0.
+    assert_eq!(
+        kind("coord x = 0, x' = 1\nT = 1/2*(x*x')^2\nV = 1/2*x^2\nsim stop = 1, print = 0.5\n"),
+        FailureKind::MassMatrix
+    );
+    // The inertia (1 - t) vanishes at t = 1, and the velocity grows without bound before.
+    assert_eq!(
+        kind("coord x = 0, x' = 1\nT = 1/2*(1 - t)*x'^2\nsim stop = 2, print = 0.25\n"),
+        FailureKind::StepTooSmall
+    );
+    // A tank drained by its orifice alone empties at t = 2 and then chatters at h = 0.
+    assert_eq!(
+        kind("state h = 1 : h' = -sqrt(abs(h))*sign(1, h)\nsim stop = 3, print = 0.1\n"),
+        FailureKind::Chattering
+    );
+    // The log of a negative number.
+    assert_eq!(
+        kind("state h = 1 : h' = -1 + 1e-30*log(h)\nsim stop = 3, print = 0.1\n"),
+        FailureKind::Model
+    );
+}

@@ -39,7 +39,7 @@ pub use error::IntegrationError;
 pub use mass::{symmetric_from_packed, LinearError, MassSolver, RCOND_MIN};
 pub use method::Method;
 pub use settings::{ErrorNorm, Flow, Settings, Stats};
-pub use system::{OdeSystem, SystemError};
+pub use system::{OdeSystem, SystemError, SystemErrorKind};
 pub use tableau::{
     ErrorEstimate, Tableau, DOPRI5, ENGLAND_ONE_STEP, ENGLAND_TWO_STEP, EULER, MERSON, RK4,
 };

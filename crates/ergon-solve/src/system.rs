@@ -7,13 +7,35 @@
 pub struct SystemError {
     /// Human-readable description of what went wrong.
     pub message: String,
+    /// What failed, for callers that act on it (a report's "error while inverting the mass
+    /// matrix").
+    pub kind: SystemErrorKind,
+}
+
+/// What a [`SystemError`] is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SystemErrorKind {
+    /// The model's own evaluation (a value that is not finite, a mode that cannot settle).
+    #[default]
+    Model,
+    /// The mass-matrix solve: M singular or badly conditioned.
+    MassMatrix,
 }
 
 impl SystemError {
-    /// Builds an error from any message.
+    /// Builds an error of the model's evaluation from any message.
     pub fn new(message: impl Into<String>) -> Self {
         Self {
             message: message.into(),
+            kind: SystemErrorKind::Model,
+        }
+    }
+
+    /// Builds an error of the mass-matrix solve.
+    pub fn mass_matrix(message: impl Into<String>) -> Self {
+        Self {
+            message: message.into(),
+            kind: SystemErrorKind::MassMatrix,
         }
     }
 }
