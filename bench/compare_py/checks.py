@@ -79,7 +79,17 @@ def evaluate_n(entry, rtol):
                "ok": eq_ok, "status": skip_reason(peer, d is not None)}
         if row["status"] is None and not eq_ok:
             row["status"] = "disagree" if diff is not None else "not checked (no evaluation)"
-        row["ratio"] = ratio(row["peer_s"], ergon_derive) if row["status"] is None else None
+        pairs = [(q["peer"], q["ergon"]) for q in (d or {}).get("pairs", [])]
+        row["pairs"] = len(pairs)
+        row["ergon_s"] = ergon_derive
+        if pairs:
+            # Timed side by side (common.paired_derivations): the median of the pairs' ratios.
+            row["peer_s"] = float(np.median([p for p, _ in pairs]))
+            row["ergon_s"] = float(np.median([e for _, e in pairs]))
+            paired = float(np.median([p / e for p, e in pairs]))
+            row["ratio"] = paired if row["status"] is None else None
+        else:
+            row["ratio"] = ratio(row["peer_s"], ergon_derive) if row["status"] is None else None
         out["derive"][name] = row
         gen = {}
         for phase in ("codegen", "integrator_setup", "codegen_c"):

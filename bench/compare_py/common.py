@@ -48,9 +48,13 @@ def repeat(fn, first_seconds, repeats, budget, reset=None):
 
 
 def ergon_sample(pair_cmd):
-    """Ergon's simulation seconds by method, from one run of the timing example."""
+    """Ergon's seconds from one run of the timing example: by method for --simulate-only,
+    the load + derivation seconds for --derive-only."""
     res = subprocess.run(pair_cmd, capture_output=True, text=True, check=True)
-    return {m: r["seconds"] for m, r in json.loads(res.stdout)["simulate"].items()}
+    out = json.loads(res.stdout)
+    if "derive" in out:
+        return out["derive"]["seconds"]
+    return {m: r["seconds"] for m, r in out["simulate"].items()}
 
 
 def paired_repeat(fn, first_seconds, repeats, budget, pair_cmd):
@@ -68,6 +72,28 @@ def paired_repeat(fn, first_seconds, repeats, budget, pair_cmd):
     while len(times) < repeats or len(pairs) < wanted:
         if sum(times) + first_seconds > budget and (pairs or not pair_cmd):
             break
+        _, t = timed(fn)
+        times.append(t)
+        if pair_cmd:
+            pairs.append({"peer": t, "ergon": ergon_sample(pair_cmd)})
+    return float(np.median(times)), len(times), pairs
+
+
+def paired_derivations(fn, first_seconds, repeats, budget, pair_cmd, reset=None):
+    """`repeat` for a derivation, with Ergon's derivation timed after each of the peer's.
+
+    `pair_cmd` is the timing example with --derive-only. The first derivation (made before
+    code generation and the first simulation, which the whole-process time needs alone) is
+    paired with a sample taken now, seconds later: a peer that takes a minute to derive is
+    derived once, and its one pair is still taken minutes closer than Ergon's own phase
+    timings. Returns (median peer seconds, runs, pairs) with pairs [{"peer": s, "ergon": s}].
+    """
+    times, pairs = [first_seconds], []
+    if pair_cmd:
+        pairs.append({"peer": first_seconds, "ergon": ergon_sample(pair_cmd)})
+    while len(times) < repeats and sum(times) + first_seconds <= budget:
+        if reset is not None:
+            reset()
         _, t = timed(fn)
         times.append(t)
         if pair_cmd:
@@ -109,4 +135,7 @@ def worker_args(argv):
     p.add_argument("--pair-with", type=json.loads, default=None,
                    help="JSON list: the command of one Ergon simulation sample, run after "
                         "each simulation (see paired_repeat)")
+    p.add_argument("--pair-derive-with", type=json.loads, default=None,
+                   help="JSON list: the command of one Ergon derivation sample, run after "
+                        "each derivation (see paired_derivations)")
     return p.parse_args(argv)

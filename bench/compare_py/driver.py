@@ -160,7 +160,9 @@ def run_peer(a, peer, n, pts_path, repeats, whole_runs):
     # Ergon's simulations sampled after each of the peer's (see common.paired_repeat).
     pair = [a.timing, "--simulate-only", "--n", str(n), "--rtol", repr(a.rtol), "--atol",
             repr(a.atol), "--methods", "dopri5,dop853", "--repeats", "3", "--span", "0.25"]
-    base += ["--pair-with", json.dumps(pair)]
+    # And Ergon's derivation after each of the peer's (see common.paired_derivations).
+    pair_derive = [a.timing, "--derive-only", "--n", str(n), "--repeats", "5"]
+    base += ["--pair-with", json.dumps(pair), "--pair-derive-with", json.dumps(pair_derive)]
     records, whole, finished, err = run_lines(base, a.limit, cwd=HERE)
     res = collect(records)
     res["finished"] = finished

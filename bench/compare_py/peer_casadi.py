@@ -18,8 +18,8 @@ import tempfile
 import casadi as ca
 import numpy as np
 
-from common import (PARAMS, emit, initial_state, paired_repeat, read_points, repeat, timed,
-                    worker_args)
+from common import (PARAMS, emit, initial_state, paired_derivations, paired_repeat, read_points,
+                    repeat, timed, worker_args)
 
 
 def derive(n):
@@ -104,8 +104,9 @@ def main(argv):
     emit(phase="evaluations", values=evals)
     emit(phase="simulate", method="CVODES", seconds=t_sim, runs=1, final=final.tolist(),
          stats=str(integ.stats().get("nsteps", "")))
-    med, runs = repeat(lambda: derive(n), t_derive, a.repeats, a.budget)
-    emit(phase="derive", seconds=med, runs=runs)
+    med, runs, pairs = paired_derivations(lambda: derive(n), t_derive, a.repeats, a.budget,
+                                          a.pair_derive_with)
+    emit(phase="derive", seconds=med, runs=runs, pairs=pairs)
     med, runs = repeat(lambda: generate(derived), t_gen, a.repeats, a.budget)
     emit(phase="codegen", seconds=med, runs=runs)
     med, runs = repeat(lambda: integrator(fn, n, a), t_setup, a.repeats, a.budget)

@@ -13,8 +13,8 @@ from scipy.integrate import solve_ivp
 from sympy.core.cache import clear_cache
 from sympy.physics.mechanics import LagrangesMethod, dynamicsymbols
 
-from common import (PARAMS, emit, initial_state, paired_repeat, read_points, repeat, timed,
-                    worker_args)
+from common import (PARAMS, emit, initial_state, paired_derivations, paired_repeat, read_points,
+                    repeat, timed, worker_args)
 
 
 def derive(n):
@@ -83,8 +83,9 @@ def main(argv):
         evals.append({"mass": np.asarray(mass, dtype=float).ravel().tolist(),
                       "f": np.asarray(f, dtype=float).ravel().tolist()})
     emit(phase="evaluations", values=evals)
-    med, runs = repeat(lambda: derive(n), t_derive, a.repeats, a.budget, reset=clear_cache)
-    emit(phase="derive", seconds=med, runs=runs)
+    med, runs, pairs = paired_derivations(lambda: derive(n), t_derive, a.repeats, a.budget,
+                                          a.pair_derive_with, reset=clear_cache)
+    emit(phase="derive", seconds=med, runs=runs, pairs=pairs)
     med, runs = repeat(lambda: generate(n, derived), t_gen, a.repeats, a.budget)
     emit(phase="codegen", seconds=med, runs=runs)
     for method, first in (("DOP853", (sol, t_sim)), ("RK45", None)):

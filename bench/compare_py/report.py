@@ -67,9 +67,13 @@ def markdown(r):
                "(`mass_matrix`, `forcing`, for which M·q'' = forcing). CasADi: SX with "
                "`gradient`/`jacobian`/`jtimes`. Check: M and f at 5 random states, "
                f"relative difference ≤ {checks.EQ_TOL:g} (through each tool's generated "
-               "code).\n")
-    out.append("| n | Ergon | SymPy (ratio) | check | CasADi (ratio) | check |")
-    out.append("|---|---|---|---|---|---|")
+               "code). The derivations are timed side by side, as the simulations are: "
+               "after each of the peer's derivations a fresh Ergon process times five of its "
+               "own (median; 'Ergon beside it'), and the ratio is the median of the pairs' "
+               "ratios. 'Ergon alone' is the timing example's own phase median.\n")
+    out.append("| n | Ergon alone | SymPy (ratio) | Ergon beside it | pairs | check "
+               "| CasADi (ratio) | Ergon beside it | pairs | check |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|")
     for n, c in per_n.items():
         e = r["n"][n]["ergon"]
         row = [str(n), secs(e["load_s"] + e["derive_s"])]
@@ -77,6 +81,8 @@ def markdown(r):
             d = c["derive"][name]
             runs = f" [{d['runs']} run]" if d["runs"] == 1 else ""
             row.append(cell(d["peer_s"], d["status"], d["ratio"]) + runs)
+            row.append(secs(d["ergon_s"]) if d.get("pairs") else "—")
+            row.append(str(d.get("pairs", 0)))
             row.append("—" if d["eq_diff"] is None else f"{d['eq_diff']:.0e}")
         out.append("| " + " | ".join(row) + " |")
     out.append("")

@@ -5,10 +5,12 @@
 
 import json
 import os
+import sys
 import tempfile
 import unittest
 
 import checks
+import common
 
 
 def ergon_entry(final, ref, evals):
@@ -85,6 +87,26 @@ class PairRatios(unittest.TestCase):
         self.assertEqual(rk["status"], "disagree")
         self.assertIsNone(rk["ratio"])
 
+    def test_paired_derivations_give_the_median_of_the_pairs_ratios(self):
+        e = self.entry([0.0, 1.0], [0.1, -8.0])
+        # Ergon's phase figure (2 ms) would give 1000x; the pairs give 2.0/1.6e-3 = 1250x
+        # and 4.0/4e-3 = 1000x and 2.0/1.5e-3 = 1333x, median 1250x.
+        e["sympy"]["derive"]["pairs"] = [{"peer": 2.0, "ergon": 1.6e-3},
+                                         {"peer": 4.0, "ergon": 4e-3},
+                                         {"peer": 2.0, "ergon": 1.5e-3}]
+        out = checks.evaluate_n(e, 1e-8)
+        d = out["derive"]["sympy"]
+        self.assertAlmostEqual(d["ratio"], 1250.0)
+        self.assertEqual(d["pairs"], 3)
+        self.assertAlmostEqual(d["ergon_s"], 1.6e-3)
+
+    def test_paired_derivations_of_disagreeing_equations_give_no_ratio(self):
+        e = self.entry([0.0, 1.0], [0.1, 8.0])
+        e["sympy"]["derive"]["pairs"] = [{"peer": 2.0, "ergon": 1.6e-3}]
+        out = checks.evaluate_n(e, 1e-8)
+        self.assertEqual(out["derive"]["sympy"]["status"], "disagree")
+        self.assertIsNone(out["derive"]["sympy"]["ratio"])
+
     def test_disagreeing_final_state_has_no_ratio(self):
         out = checks.evaluate_n(self.entry([0.0, 1.1], [0.1, -8.0]), 1e-8)
         dop = next(r for r in out["simulate"] if r["peer_method"] == "DOP853")
@@ -96,6 +118,57 @@ class PairRatios(unittest.TestCase):
         self.assertEqual(out["derive"]["sympy"]["status"], "disagree")
         self.assertIsNone(out["derive"]["sympy"]["ratio"])
         self.assertIsNone(out["codegen"]["sympy"]["codegen"]["ratio"])
+
+
+class Sampling(unittest.TestCase):
+    """common.paired_derivations against a stand-in for the timing example."""
+
+    def fake_timing(self, d, seconds):
+        path = os.path.join(d, "timing.py")
+        with open(path, "w") as f:
+            f.write("import json\n"
+                    f"print(json.dumps({{'n': 3, 'derive': {{'seconds': {seconds}}}}}))\n")
+        return [sys.executable, path]
+
+    def test_every_derivation_is_paired_the_first_included(self):
+        with tempfile.TemporaryDirectory() as d:
+            cmd = self.fake_timing(d, 2.5e-3)
+            calls = []
+            med, runs, pairs = common.paired_derivations(
+                lambda: calls.append(1), 0.01, 3, 10.0, cmd)
+        self.assertEqual(runs, 3)
+        self.assertEqual(len(calls), 2)  # the first derivation was made by the caller
+        self.assertEqual(len(pairs), 3)
+        self.assertEqual(pairs[0]["peer"], 0.01)
+        self.assertTrue(all(q["ergon"] == 2.5e-3 for q in pairs))
+
+    def test_a_slow_peer_is_derived_once_and_still_paired(self):
+        with tempfile.TemporaryDirectory() as d:
+            cmd = self.fake_timing(d, 1e-3)
+            calls = []
+            med, runs, pairs = common.paired_derivations(
+                lambda: calls.append(1), 60.0, 3, 20.0, cmd)
+        self.assertEqual((med, runs, len(calls), len(pairs)), (60.0, 1, 0, 1))
+
+    def test_no_pairs_without_a_command(self):
+        med, runs, pairs = common.paired_derivations(lambda: None, 0.01, 2, 10.0, None)
+        self.assertEqual((runs, pairs), (2, []))
+
+
+class Workers(unittest.TestCase):
+    def test_every_name_a_worker_imports_from_common_exists(self):
+        # The workers import sympy or casadi, which this environment need not have; their
+        # imports from common are read from their source instead.
+        import ast
+        here = os.path.dirname(os.path.abspath(__file__))
+        for worker in ("peer_sympy.py", "peer_casadi.py", "driver.py"):
+            with open(os.path.join(here, worker)) as f:
+                tree = ast.parse(f.read())
+            for node in ast.walk(tree):
+                if isinstance(node, ast.ImportFrom) and node.module == "common":
+                    for alias in node.names:
+                        self.assertTrue(hasattr(common, alias.name),
+                                        f"{worker} imports {alias.name} from common")
 
 
 class Criterion(unittest.TestCase):

@@ -15,7 +15,9 @@
 //!
 //! With `--whole`, one load + compile + simulation (the first method) and the final state:
 //! the unit of the whole-process wall time. With `--simulate-only`, only the simulations
-//! (the sample `bench/compare` takes after each run of a peer, to pair the two in time).
+//! (the sample `bench/compare` takes after each run of a peer, to pair the two in time);
+//! with `--derive-only`, only load + derivation, `--repeats` times (the sample taken after
+//! each of a peer's derivations).
 //!
 //! The phases are driven by hand (the same calls `ergon_engine::compile` makes) so that each
 //! is timed alone; the pipeline figure is `compile` itself, so the split is checked against it.
@@ -44,6 +46,7 @@ struct Args {
     reference: bool,
     whole: bool,
     simulate_only: bool,
+    derive_only: bool,
     span: f64,
 }
 
@@ -60,6 +63,7 @@ fn parse_args() -> Result<Args, String> {
         reference: true,
         whole: false,
         simulate_only: false,
+        derive_only: false,
         span: 1.0,
     };
     let mut it = std::env::args().skip(1);
@@ -74,6 +78,10 @@ fn parse_args() -> Result<Args, String> {
         }
         if flag == "--simulate-only" {
             a.simulate_only = true;
+            continue;
+        }
+        if flag == "--derive-only" {
+            a.derive_only = true;
             continue;
         }
         let value = it.next().ok_or_else(|| format!("`{flag}` needs a value"))?;
@@ -152,24 +160,67 @@ struct PhaseTimes {
     tape_ops: usize,
 }
 
+/// One run of load and both derivations, as `compile` makes them, each phase timed.
+struct Derived {
+    model: Model,
+    reverse: ergon_mech::Equations,
+    forward: ergon_mech::Equations,
+    load_s: f64,
+    derive_s: f64,
+}
+
+fn load_and_derive(src: &str) -> Result<Derived, String> {
+    let (loaded, load_s) = seconds(|| ergon_engine::load(src));
+    let mut model = loaded
+        .map_err(|_| "the generated model does not load".to_string())?
+        .model;
+    let system = lagrangian_system(&mut model);
+    // As `compile` does: both forms of the equations (see `ergon_mech::Gradients`).
+    let (eqs, derive_s) = seconds(|| {
+        let reverse = ergon_mech::derive_with(&mut model.pool, &system, Gradients::Reverse);
+        let forward = ergon_mech::derive_with(&mut model.pool, &system, Gradients::Forward);
+        reverse.and_then(|r| forward.map(|f| (r, f)))
+    });
+    let (reverse, forward) = eqs.map_err(|e| e.to_string())?;
+    Ok(Derived {
+        model,
+        reverse,
+        forward,
+        load_s,
+        derive_s,
+    })
+}
+
+/// Only load + derivation (`--derive-only`): the sample the side-by-side takes after each
+/// of a peer's derivations. The median of the runs' sums, as `load_s + derive_s` are summed.
+fn run_derivations(a: &Args) -> Result<String, String> {
+    let src = nlink_pendulum(a.n, a.q0, a.stop);
+    let mut times = Vec::with_capacity(a.repeats);
+    for _ in 0..a.repeats {
+        let d = load_and_derive(&src)?;
+        times.push(d.load_s + d.derive_s);
+    }
+    Ok(format!(
+        "{{\"n\": {}, \"derive\": {{\"seconds\": {:e}, \"runs\": {}}}}}",
+        a.n,
+        median(times),
+        a.repeats
+    ))
+}
+
 fn time_phases(src: &str, repeats: usize) -> Result<PhaseTimes, String> {
     let (mut load, mut derive, mut codegen, mut pipeline) = (vec![], vec![], vec![], vec![]);
     let mut tape_ops = 0;
     for _ in 0..repeats {
-        let (loaded, t) = seconds(|| ergon_engine::load(src));
-        let mut model = loaded
-            .map_err(|_| "the generated model does not load".to_string())?
-            .model;
-        load.push(t);
-        let system = lagrangian_system(&mut model);
-        // As `compile` does: both forms of the equations (see `ergon_mech::Gradients`).
-        let (eqs, t) = seconds(|| {
-            let reverse = ergon_mech::derive_with(&mut model.pool, &system, Gradients::Reverse);
-            let forward = ergon_mech::derive_with(&mut model.pool, &system, Gradients::Forward);
-            reverse.and_then(|r| forward.map(|f| (r, f)))
-        });
-        let (reverse, forward) = eqs.map_err(|e| e.to_string())?;
-        derive.push(t);
+        let Derived {
+            mut model,
+            reverse,
+            forward,
+            load_s,
+            derive_s,
+        } = load_and_derive(src)?;
+        load.push(load_s);
+        derive.push(derive_s);
         let (rev_roots, inputs, n_dyn) = dynamics_roots(&model, &reverse);
         let (fwd_roots, _, _) = dynamics_roots(&model, &forward);
         let (jit, t) = seconds(|| {
@@ -408,6 +459,9 @@ fn run(a: &Args) -> Result<String, String> {
     }
     if a.simulate_only {
         return run_simulations(a);
+    }
+    if a.derive_only {
+        return run_derivations(a);
     }
     let src = nlink_pendulum(a.n, a.q0, a.stop);
     let phases = time_phases(&src, a.repeats)?;
