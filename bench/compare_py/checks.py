@@ -66,6 +66,21 @@ def skip_reason(peer, phase_present):
     return None
 
 
+def apply_pairs(row, pairs):
+    """The row's times and ratio from its (peer, Ergon) pairs of seconds taken side by side:
+    medians of each side, and the median of the pairs' ratios, so that a slow stretch of the
+    machine that fell on both runs of a pair leaves its ratio alone. Without pairs, the ratio
+    of the row's own `peer_s` and `ergon_s`. No ratio when the row has a status."""
+    row["pairs"] = len(pairs)
+    if pairs:
+        row["peer_s"] = float(np.median([p for p, _ in pairs]))
+        row["ergon_s"] = float(np.median([e for _, e in pairs]))
+        paired = float(np.median([p / e for p, e in pairs]))
+        row["ratio"] = paired if row["status"] is None else None
+    else:
+        row["ratio"] = ratio(row["peer_s"], row["ergon_s"]) if row["status"] is None else None
+
+
 def evaluate_n(entry, rtol):
     ergon = entry["ergon"]
     out = {"derive": {}, "codegen": {}, "simulate": [], "whole": {}}
@@ -79,17 +94,9 @@ def evaluate_n(entry, rtol):
                "ok": eq_ok, "status": skip_reason(peer, d is not None)}
         if row["status"] is None and not eq_ok:
             row["status"] = "disagree" if diff is not None else "not checked (no evaluation)"
-        pairs = [(q["peer"], q["ergon"]) for q in (d or {}).get("pairs", [])]
-        row["pairs"] = len(pairs)
         row["ergon_s"] = ergon_derive
-        if pairs:
-            # Timed side by side (common.paired_derivations): the median of the pairs' ratios.
-            row["peer_s"] = float(np.median([p for p, _ in pairs]))
-            row["ergon_s"] = float(np.median([e for _, e in pairs]))
-            paired = float(np.median([p / e for p, e in pairs]))
-            row["ratio"] = paired if row["status"] is None else None
-        else:
-            row["ratio"] = ratio(row["peer_s"], ergon_derive) if row["status"] is None else None
+        # Timed side by side (common.paired_derivations).
+        apply_pairs(row, [(q["peer"], q["ergon"]) for q in (d or {}).get("pairs", [])])
         out["derive"][name] = row
         gen = {}
         for phase in ("codegen", "integrator_setup", "codegen_c"):
@@ -125,17 +132,9 @@ def evaluate_n(entry, rtol):
             row["agree"] = row["diff"] <= AGREE_FACTOR * rtol
             if not row["agree"]:
                 row["status"] = "disagree"
-        pairs = [(q["peer"], q["ergon"][em]) for q in (s or {}).get("pairs", [])
-                 if em in q.get("ergon", {})]
-        row["pairs"] = len(pairs)
-        if pairs:
-            # Timed side by side (common.paired_repeat): the ratio is the median of the pairs'.
-            row["peer_s"] = float(np.median([p for p, _ in pairs]))
-            row["ergon_s"] = float(np.median([e for _, e in pairs]))
-            paired = float(np.median([p / e for p, e in pairs]))
-            row["ratio"] = paired if row["status"] is None else None
-        else:
-            row["ratio"] = ratio(row["peer_s"], row["ergon_s"]) if row["status"] is None else None
+        # Timed side by side (common.paired_repeat).
+        apply_pairs(row, [(q["peer"], q["ergon"][em]) for q in (s or {}).get("pairs", [])
+                          if em in q.get("ergon", {})])
         out["simulate"].append(row)
     return out
 

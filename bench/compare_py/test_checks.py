@@ -130,12 +130,17 @@ class Sampling(unittest.TestCase):
                     f"print(json.dumps({{'n': 3, 'derive': {{'seconds': {seconds}}}}}))\n")
         return [sys.executable, path]
 
-    def test_every_derivation_is_paired_the_first_included(self):
+    def sample(self, ergon_seconds, first_seconds, repeats, budget):
+        """paired_derivations of a peer whose later derivations take no time."""
+        calls = []
         with tempfile.TemporaryDirectory() as d:
-            cmd = self.fake_timing(d, 2.5e-3)
-            calls = []
+            cmd = self.fake_timing(d, ergon_seconds)
             med, runs, pairs = common.paired_derivations(
-                lambda: calls.append(1), 0.01, 3, 10.0, cmd)
+                lambda: calls.append(1), first_seconds, repeats, budget, cmd)
+        return med, runs, pairs, calls
+
+    def test_every_derivation_is_paired_the_first_included(self):
+        med, runs, pairs, calls = self.sample(2.5e-3, 0.01, 3, 10.0)
         self.assertEqual(runs, 3)
         self.assertEqual(len(calls), 2)  # the first derivation was made by the caller
         self.assertEqual(len(pairs), 3)
@@ -143,11 +148,7 @@ class Sampling(unittest.TestCase):
         self.assertTrue(all(q["ergon"] == 2.5e-3 for q in pairs))
 
     def test_a_slow_peer_is_derived_once_and_still_paired(self):
-        with tempfile.TemporaryDirectory() as d:
-            cmd = self.fake_timing(d, 1e-3)
-            calls = []
-            med, runs, pairs = common.paired_derivations(
-                lambda: calls.append(1), 60.0, 3, 20.0, cmd)
+        med, runs, pairs, calls = self.sample(1e-3, 60.0, 3, 20.0)
         self.assertEqual((med, runs, len(calls), len(pairs)), (60.0, 1, 0, 1))
 
     def test_no_pairs_without_a_command(self):
