@@ -388,7 +388,8 @@ fn y_history(text: &str, sets: &[(&str, f64)]) -> Vec<f64> {
 
 #[test]
 fn the_optional_guards_of_section_5_act_only_when_reached() {
-    // §5's valve saturation, relief valve and pressure floor are consts, off by default.
+    // §5's valve saturation, relief valve, pressure floor and gas content are consts, off
+    // by default.
     // Switched on with limits the run never reaches, each gives the same run (to rounding:
     // an `if` keeps its branches out of the factoring); with limits it reaches, the table
     // moves differently.
@@ -398,8 +399,12 @@ fn the_optional_guards_of_section_5_act_only_when_reached() {
         ("QSAT", ("Q0MAX", 1e6), ("Q0MAX", 0.5)),
         ("RELIEF", ("PRELIEF", 1e6), ("PRELIEF", 1300.0)),
         ("PFLOOR", ("PV", -1e6), ("PV", 1250.0)),
+        // Gas-free oil has the bulk modulus BETAE exactly; a fifth of gas at atmospheric
+        // pressure softens it by a third at 1200 psi.
+        ("GAS", ("XGAS", 0.0), ("XGAS", 0.2)),
     ] {
-        let text = base.replacen(&format!("{flag} = 0"), &format!("{flag} = 1"), 1);
+        // The leading space keeps `GAS` from matching the end of `OMEGAS`.
+        let text = base.replacen(&format!(" {flag} = 0"), &format!(" {flag} = 1"), 1);
         assert_ne!(text, base, "the model declares `{flag} = 0`");
         let differs = |ys: &[f64]| {
             ys.iter()
@@ -523,4 +528,41 @@ fn a_chamber_emptied_by_an_extreme_command_is_integrated_through_zero_pressure()
         "lowest P1[6] = {low}, last {}",
         last[k]
     );
+}
+
+#[test]
+fn with_gas_in_the_oil_an_emptied_chamber_stays_above_vacuum() {
+    // The extreme command of the test above, with GAS = 1 (0.5 % of gas at atmospheric
+    // pressure): the mixture's bulk modulus falls with the absolute pressure, so P1 of
+    // actuator 6 levels off a few psi below zero gauge (above -PATM, vacuum), where
+    // gas-free oil went on to about -320 psi.
+    let text = ddts_common::source().replacen("const GAS = 0", "const GAS = 1", 1);
+    assert_ne!(
+        text,
+        ddts_common::source(),
+        "the model declares `const GAS = 0`"
+    );
+    let c = ddts_common::compile_text(&text);
+    let opts = set(&[("DLTAI[2]", 3.0), ("OMEGAC", 60.0)]);
+    let (values, _, method, settings) = c.prepare(&opts).expect("prepares");
+    let patm = ddts_common::param(&c, &values, "PATM");
+    let run = c.run_with(
+        &values,
+        &Settings {
+            t1: 0.15,
+            ..settings
+        },
+        method,
+    );
+    assert!(
+        run.failure.is_none(),
+        "{:?}",
+        run.failure.map(|f| f.message)
+    );
+    for name in ["P1[6]", "P1[3]"] {
+        let k = column(&run.columns, name);
+        let low = run.rows.iter().map(|r| r[k]).fold(f64::INFINITY, f64::min);
+        eprintln!("lowest {name}: {low:.2} psi");
+        assert!(low > -patm && low < 0.0, "lowest {name} = {low} psi");
+    }
 }

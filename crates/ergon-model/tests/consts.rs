@@ -76,3 +76,27 @@ T = initial(1/2*m*x^2*x'^2)
     let t = m.energies.kinetic.expect("T is given");
     assert_eq!(m.pool.display(t).to_string(), "1/2*m*x'^2*x0^2");
 }
+
+#[test]
+fn the_parameters_of_an_option_that_is_off_are_not_reported_unused() {
+    // `gas` is read only through the lets `ratio` and `soft`, which only the branch of the
+    // option that is off names; `lonely` is used by nothing and is reported.
+    let src = "\
+const GAS = 0
+param k = 3, m = 1, gas = 0.01, patm = 14.7, lonely = 2
+coord x = 1, x' = 0
+let ratio = gas*patm/(patm + x^2)
+let soft = k/(1 + ratio)
+let stiff = if GAS == 1 then soft else k
+T = 1/2*m*x'^2
+V = 1/2*stiff*x^2
+";
+    let (module, _) = ergon_syntax::parse(src);
+    let (_, diags) = elaborate_with(&module, src, &ElabOptions::default()).expect("elaborates");
+    let unused: Vec<&str> = diags
+        .iter()
+        .filter(|d| d.message.ends_with("is never used"))
+        .map(|d| d.message.as_str())
+        .collect();
+    assert_eq!(unused, vec!["parameter `lonely` is never used"]);
+}

@@ -43,6 +43,14 @@ impl Elaborator<'_> {
                 used.insert(p.symbol);
             }
         }
+        // A `let` named in the branch of an option that is off brings its own parameters
+        // (its value has every `let` it reads already substituted).
+        for (name, e) in &self.lets {
+            let base = name.split('[').next().unwrap_or(name);
+            if self.dropped_names.contains(base) {
+                used.extend(self.pool.free_symbols(*e));
+            }
+        }
         // A family is reported once, and only when none of its elements is used (a table
         // need not be used in full).
         let mut in_family: HashMap<usize, usize> = HashMap::new();
