@@ -25,19 +25,10 @@ impl Elaborator<'_> {
     pub(super) fn run(&mut self, module: &Module) -> Option<Model> {
         let title = self.declarations(module);
         self.definitions(module);
-        let Statements {
-            forces,
-            energy_spans,
-            sim,
-            outputs: output_stmts,
-            inits: init_stmts,
-            events,
-            sweeps,
-            response,
-        } = self.statements(module);
-        self.check_model(module, &forces, &energy_spans);
-        let outputs = self.outputs(output_stmts);
-        let inits = self.inits(&init_stmts);
+        let st = self.statements(module);
+        self.check_model(module, &st.forces, &st.energy_spans);
+        let outputs = self.outputs(st.outputs);
+        let inits = self.inits(&st.inits);
         if !self
             .diags
             .iter()
@@ -45,8 +36,8 @@ impl Elaborator<'_> {
         {
             let mut init_roots: Vec<ExprId> =
                 inits.iter().flat_map(|i| i.residuals.clone()).collect();
-            init_roots.extend(events.iter().flat_map(crate::event::Event::roots));
-            self.warn_unused_params(&forces, &outputs, &init_roots);
+            init_roots.extend(st.events.iter().flat_map(crate::event::Event::roots));
+            self.warn_unused_params(&st.forces, &outputs, &init_roots);
         }
         let families = self.model_families();
         let structural = self.structural_list();
@@ -64,18 +55,18 @@ impl Elaborator<'_> {
             states,
             lets: std::mem::take(&mut self.lets),
             energies: std::mem::take(&mut self.energies),
-            forces: forces.into_iter().map(|f| f.map(|(e, _)| e)).collect(),
-            sim,
+            forces: st.forces.into_iter().map(|f| f.map(|(e, _)| e)).collect(),
+            sim: st.sim,
             outputs,
-            energy_spans: energy_spans.into_iter().collect(),
+            energy_spans: st.energy_spans.into_iter().collect(),
             inputs: std::mem::take(&mut self.inputs),
             families,
             structural,
             symbolic_inputs: self.opts.symbolic_inputs,
             inits,
-            events,
-            sweeps,
-            response,
+            events: st.events,
+            sweeps: st.sweeps,
+            response: st.response,
         })
     }
 
