@@ -400,47 +400,69 @@ fn deck_settings_agree_with_ergon_run() {
 #[test]
 fn a_badly_conditioned_mass_matrix_stops_every_program_as_it_stops_ergon_run() {
     // M = [[1, 1], [1, 1 + e]]: its second pivot is e = 1e-15 (1.1e-15 after rounding).
-    let text = "title \"badly conditioned\"\nparam e = 1e-15\n\
+    let collapsing_pivot = "title \"badly conditioned\"\nparam e = 1e-15\n\
                 coord x = 0, x' = 1\ncoord y = 0, y' = 0\n\
                 T = 1/2*(x' + y')^2 + 1/2*e*y'^2\nV = 1/2*x^2 + 1/2*y^2\n\
                 sim stop = 1, print = 0.5\noutput x, y\n";
-    let loaded = ergon_engine::load(text).unwrap_or_else(|d| panic!("{d:?}"));
-    let c = ergon_engine::compile(loaded.model, Backend::Jit).expect("compiles");
-    let failure = c
-        .run(&RunOptions::default())
-        .unwrap()
-        .failure
-        .expect("refused");
-    assert_eq!(failure.t, 0.0);
-    assert!(
-        failure.message.contains("badly conditioned"),
-        "{}",
-        failure.message
-    );
-    for lang in [Lang::C, Lang::Fortran, Lang::Rust, Lang::Python] {
-        if !available(lang) {
-            continue;
+    // M = [[1, a], [a, a^2 + d]] = L D L^T with L = [[1, 0], [a, 1]], D = diag(1, d): the
+    // pivots' ratio d = 1e-8 looks harmless, but the condition number is about a^4/d = 1e20.
+    // Only the estimate of the condition number (run when the pivots' ratio is below 1e-6)
+    // catches it; before, the generated programs ran on and stopped for too many steps.
+    let coupled = "title \"strongly coupled\"\nparam a = 1000, d = 1e-8\n\
+                coord x = 0, x' = 1\ncoord y = 0, y' = 0\n\
+                T = 1/2*(x'^2 + 2*a*x'*y' + (a^2 + d)*y'^2)\nV = 1/2*x^2 + 1/2*y^2\n\
+                sim stop = 1, print = 0.5\noutput x, y\n";
+    let want = "the mass matrix is badly conditioned (reciprocal condition number ";
+    let rcond_in = |message: &str| -> f64 {
+        let at = message
+            .find(want)
+            .unwrap_or_else(|| panic!("not refused as badly conditioned: {message}"));
+        let number = message[at + want.len()..].split(')').next().unwrap_or("");
+        number
+            .parse()
+            .unwrap_or_else(|_| panic!("no number in: {message}"))
+    };
+    for text in [collapsing_pivot, coupled] {
+        let loaded = ergon_engine::load(text).unwrap_or_else(|d| panic!("{d:?}"));
+        let c = ergon_engine::compile(loaded.model, Backend::Jit).expect("compiles");
+        let failure = c
+            .run(&RunOptions::default())
+            .unwrap()
+            .failure
+            .expect("refused");
+        assert_eq!(failure.t, 0.0);
+        let rcond = rcond_in(&failure.message);
+        assert!(rcond < 1e-13, "{}", failure.message);
+        for lang in [Lang::C, Lang::Fortran, Lang::Rust, Lang::Python] {
+            if !available(lang) {
+                continue;
+            }
+            let opts = EmitOptions {
+                lang,
+                run: RunOptions::default(),
+                format: None,
+                source_name: "badly.erg".to_string(),
+                equations: None,
+                column_names: None,
+            };
+            let source = emit(&c, &opts).expect("emits");
+            let dir = scratch();
+            let out = build_and_spawn(lang, &source, &dir);
+            let _ = std::fs::remove_dir_all(&dir);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{lang:?}: {err}");
+            assert!(
+                err.starts_with("error: the simulation failed: "),
+                "{lang:?}: {err}"
+            );
+            // The same estimate on a factorization of the same matrix (with √D, where the
+            // engine's keeps D): the printed figures agree to their two digits.
+            let got = rcond_in(&err);
+            assert!(
+                (got / rcond - 1.0).abs() < 0.1,
+                "{lang:?}: {got:e} against ergon run's {rcond:e}"
+            );
+            assert!(err.contains(" at t = 0"), "{lang:?}: {err}");
         }
-        let opts = EmitOptions {
-            lang,
-            run: RunOptions::default(),
-            format: None,
-            source_name: "badly.erg".to_string(),
-            equations: None,
-            column_names: None,
-        };
-        let source = emit(&c, &opts).expect("emits");
-        let dir = scratch();
-        let out = build_and_spawn(lang, &source, &dir);
-        let _ = std::fs::remove_dir_all(&dir);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{lang:?}: {err}");
-        let want =
-            "error: the simulation failed: the mass matrix is badly conditioned (pivot ratio ";
-        assert!(err.starts_with(want), "{lang:?}: {err}");
-        let ratio = err[want.len()..].split(')').next().unwrap_or("");
-        let ratio: f64 = ratio.parse().unwrap_or_else(|_| panic!("{lang:?}: {err}"));
-        assert!((ratio - 1.1e-15).abs() < 0.1e-15, "{lang:?}: {ratio}");
-        assert!(err.contains(" at t = 0"), "{lang:?}: {err}");
     }
 }

@@ -46,22 +46,98 @@ static double distance(int kind, double mode, double g) {
     }
 }
 
-/* Below this ratio of the smallest to the largest pivot (an upper bound of the reciprocal
- * condition number) a solve is refused, as `ergon run` refuses it. */
-#define PIVOT_RATIO_MIN 1e-13
-static double pivot_ratio;
+/* As `ergon run` (ergon_solve::MassSolver): a solve is refused when the estimated reciprocal
+ * 1-norm condition number of M is below RCOND_MIN. Hager's estimate (with Higham's extra test
+ * vector) runs on the factorization when the pivot screen, the smallest over the largest
+ * pivot of D in M = L D L^T (an upper bound of the reciprocal condition number), falls below
+ * SCREEN_RCOND, and always on the LU path. */
+#define RCOND_MIN 1e-13
+#define SCREEN_RCOND 1e-6
+static double rcond_estimate;
+
+/* The factorization of the last matrix: L (Cholesky, in the lower triangle of ma) when spd,
+ * otherwise LU with the row interchanges in piv. */
+static double ma[N * N];
+static int piv[N];
+static int spd;
+
+/* b := M^-1 b with the factorization. */
+static void apply_factor(double *b) {
+    if (spd) {
+        for (int i = 0; i < N; i++) {              /* L z = b */
+            b[i] /= ma[i * N + i];
+            for (int r = i + 1; r < N; r++) b[r] -= ma[r * N + i] * b[i];
+        }
+        for (int i = N - 1; i >= 0; i--) {         /* L^T x = z */
+            double s = 0.0;
+            for (int r = i + 1; r < N; r++) s += ma[r * N + i] * b[r];
+            b[i] = (b[i] - s) / ma[i * N + i];
+        }
+    } else {
+        for (int i = 0; i < N; i++) { double s = b[i]; b[i] = b[piv[i]]; b[piv[i]] = s; }
+        for (int i = 0; i < N; i++)
+            for (int r = i + 1; r < N; r++) b[r] -= ma[r * N + i] * b[i];
+        for (int i = N - 1; i >= 0; i--) {
+            for (int c = i + 1; c < N; c++) b[i] -= ma[i * N + c] * b[c];
+            b[i] /= ma[i * N + i];
+        }
+    }
+}
+
+/* Hager's estimate of ||M^-1||_1 (M symmetric, so M^-T = M^-1). */
+static double inverse_norm1(void) {
+    static double x[N], z[N];
+    double est = 0.0;
+    int j_prev = -1;
+    for (int i = 0; i < N; i++) x[i] = 1.0 / N;
+    for (int it = 0; it < 5; it++) {
+        apply_factor(x);
+        double y_norm = 0.0;
+        for (int i = 0; i < N; i++) y_norm += fabs(x[i]);
+        if (j_prev >= 0 && y_norm <= est) break;
+        est = y_norm;
+        for (int i = 0; i < N; i++) z[i] = x[i] >= 0.0 ? 1.0 : -1.0;
+        apply_factor(z);
+        int j = 0;
+        for (int i = 1; i < N; i++) if (fabs(z[i]) >= fabs(z[j])) j = i;
+        if (j_prev >= 0 && fabs(z[j]) <= z[j_prev]) break;
+        for (int i = 0; i < N; i++) x[i] = 0.0;
+        x[j] = 1.0;
+        j_prev = j;
+    }
+    for (int i = 0; i < N; i++)
+        x[i] = (i % 2 == 0 ? 1.0 : -1.0) * (1.0 + (N > 1 ? (double)i / (N - 1) : 0.0));
+    apply_factor(x);
+    double alt = 0.0;
+    for (int i = 0; i < N; i++) alt += fabs(x[i]);
+    alt = 2.0 * alt / (3.0 * N);
+    return fmax(est, alt);
+}
+
+/* ||M||_1 of the packed upper triangle. */
+static double norm1_packed(const double *mu) {
+    double best = 0.0;
+    for (int j = 0; j < N; j++) {
+        double s = 0.0;
+        for (int i = 0; i < N; i++) {
+            int lo = i < j ? i : j, hi = i < j ? j : i;
+            s += fabs(mu[lo * N - lo * (lo - 1) / 2 + (hi - lo)]);
+        }
+        best = fmax(best, s);
+    }
+    return best;
+}
 
 /* Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is positive
  * definite, otherwise LU with partial pivoting. Returns 0, 1 when M is singular, or 2 when
- * it is badly conditioned (pivot_ratio below PIVOT_RATIO_MIN). */
+ * it is badly conditioned (rcond_estimate below RCOND_MIN). */
 static int solve_mass(const double *mu, double *f) {
-    static double a[N * N], b[N];
-    static int piv[N];
+    double *a = ma;
     int k = 0;
     for (int i = 0; i < N; i++)
         for (int j = i; j < N; j++) { a[i * N + j] = mu[k]; a[j * N + i] = mu[k]; k++; }
     for (int i = 0; i < N; i++) if (!isfinite(f[i])) return 1;
-    int spd = 1;
+    spd = 1;
     for (int j = 0; j < N && spd; j++) {
         for (int kk = 0; kk < j; kk++) {
             double factor = a[j * N + kk];
@@ -74,20 +150,13 @@ static int solve_mass(const double *mu, double *f) {
             for (int i = j + 1; i < N; i++) a[i * N + j] /= d;
         } else spd = 0;
     }
+    int estimate = 1;
     if (spd) {
         double lo = INFINITY, hi = 0.0;
         for (int i = 0; i < N; i++) { lo = fmin(lo, a[i * N + i]); hi = fmax(hi, a[i * N + i]); }
-        pivot_ratio = (lo / hi) * (lo / hi);       /* of D in M = L D L^T */
-        if (pivot_ratio < PIVOT_RATIO_MIN) return 2;
-        for (int i = 0; i < N; i++) {              /* L z = f */
-            f[i] /= a[i * N + i];
-            for (int r = i + 1; r < N; r++) f[r] -= a[r * N + i] * f[i];
-        }
-        for (int i = N - 1; i >= 0; i--) {         /* L^T x = z */
-            double s = 0.0;
-            for (int r = i + 1; r < N; r++) s += a[r * N + i] * f[r];
-            f[i] = (f[i] - s) / a[i * N + i];
-        }
+        double screen = (lo / hi) * (lo / hi);     /* of D in M = L D L^T */
+        estimate = !(screen >= SCREEN_RCOND);
+        rcond_estimate = screen;
     } else {
         k = 0;
         for (int i = 0; i < N; i++)
@@ -106,20 +175,13 @@ static int solve_mass(const double *mu, double *f) {
                 for (int c = i + 1; c < N; c++) a[r * N + c] -= l * a[i * N + c];
             }
         }
-        double lo = INFINITY, hi = 0.0;
-        for (int i = 0; i < N; i++) { lo = fmin(lo, fabs(a[i * N + i])); hi = fmax(hi, fabs(a[i * N + i])); }
-        pivot_ratio = lo / hi;
-        if (pivot_ratio < PIVOT_RATIO_MIN) return 2;
-        for (int i = 0; i < N; i++) b[i] = f[i];
-        for (int i = 0; i < N; i++) { double s = b[i]; b[i] = b[piv[i]]; b[piv[i]] = s; }
-        for (int i = 0; i < N; i++)
-            for (int r = i + 1; r < N; r++) b[r] -= a[r * N + i] * b[i];
-        for (int i = N - 1; i >= 0; i--) {
-            for (int c = i + 1; c < N; c++) b[i] -= a[i * N + c] * b[c];
-            b[i] /= a[i * N + i];
-        }
-        for (int i = 0; i < N; i++) f[i] = b[i];
     }
+    if (estimate) {
+        rcond_estimate = 1.0 / (norm1_packed(mu) * inverse_norm1());
+        if (!isfinite(rcond_estimate) || rcond_estimate == 0.0) return 1;
+        if (rcond_estimate < RCOND_MIN) return 2;
+    }
+    apply_factor(f);
     for (int i = 0; i < N; i++) if (!isfinite(f[i])) return 1;
     return 0;
 }
@@ -144,7 +206,8 @@ static int rhs_with(double t, const double *y, double *dy, const double *md, cha
     int solved = solve_mass(dyn_out, dy + N);
     if (solved == 1) { strcpy(msg, "the mass matrix is singular"); return 1; }
     if (solved == 2) {
-        sprintf(msg, "the mass matrix is badly conditioned (pivot ratio %.1e)", pivot_ratio);
+        sprintf(msg, "the mass matrix is badly conditioned (reciprocal condition number %.1e)",
+                rcond_estimate);
         return 1;
     }
     return 0;

@@ -136,22 +136,108 @@ contains
     end do
   end subroutine fill
 
+  ! x := M^-1 x with the factorization in a: L of Cholesky when spd, else LU with the row
+  ! interchanges piv.
+  subroutine apply_factor(a, piv, spd, x)
+    real(dp), intent(in) :: a(n, n)
+    integer, intent(in) :: piv(n)
+    logical, intent(in) :: spd
+    real(dp), intent(inout) :: x(n)
+    real(dp) :: s
+    integer :: i, r, c
+    if (spd) then
+      do i = 1, n                      ! L z = f
+        x(i) = x(i) / a(i, i)
+        do r = i + 1, n
+          x(r) = x(r) - a(r, i) * x(i)
+        end do
+      end do
+      do i = n, 1, -1                  ! L^T x = z
+        s = 0.0_dp
+        do r = i + 1, n
+          s = s + a(r, i) * x(r)
+        end do
+        x(i) = (x(i) - s) / a(i, i)
+      end do
+    else
+      do i = 1, n
+        s = x(i); x(i) = x(piv(i)); x(piv(i)) = s
+      end do
+      do i = 1, n
+        do r = i + 1, n
+          x(r) = x(r) - a(r, i) * x(i)
+        end do
+      end do
+      do i = n, 1, -1
+        do c = i + 1, n
+          x(i) = x(i) - a(i, c) * x(c)
+        end do
+        x(i) = x(i) / a(i, i)
+      end do
+    end if
+  end subroutine apply_factor
+
+  ! Hager's estimate of ||M^-1||_1 (M symmetric, so M^-T = M^-1), with Higham's extra test
+  ! vector, on the factorization in a.
+  real(dp) function inverse_norm1(a, piv, spd) result(est)
+    real(dp), intent(in) :: a(n, n)
+    integer, intent(in) :: piv(n)
+    logical, intent(in) :: spd
+    real(dp) :: x(n), z(n), y_norm, alt
+    integer :: i, j, it, j_prev
+    est = 0.0_dp
+    j_prev = 0
+    x = 1.0_dp / n
+    do it = 1, 5
+      call apply_factor(a, piv, spd, x)
+      y_norm = sum(abs(x))
+      if (j_prev > 0 .and. y_norm <= est) exit
+      est = y_norm
+      do i = 1, n
+        z(i) = merge(1.0_dp, -1.0_dp, x(i) >= 0.0_dp)
+      end do
+      call apply_factor(a, piv, spd, z)
+      j = 1
+      do i = 2, n
+        if (abs(z(i)) >= abs(z(j))) j = i
+      end do
+      if (j_prev > 0) then
+        if (abs(z(j)) <= z(j_prev)) exit
+      end if
+      x = 0.0_dp
+      x(j) = 1.0_dp
+      j_prev = j
+    end do
+    do i = 1, n
+      x(i) = merge(1.0_dp, -1.0_dp, mod(i - 1, 2) == 0)
+      if (n > 1) x(i) = x(i) * (1.0_dp + real(i - 1, dp) / real(n - 1, dp))
+    end do
+    call apply_factor(a, piv, spd, x)
+    alt = 2.0_dp * sum(abs(x)) / (3.0_dp * n)
+    est = max(est, alt)
+  end function inverse_norm1
+
   ! Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is positive
   ! definite, otherwise LU with partial pivoting. status is 0, 1 when M is singular, or 2
-  ! when it is badly conditioned: ratio, the smallest over the largest pivot (an upper bound
-  ! of the reciprocal condition number), below pivot_ratio_min, as `ergon run` refuses it.
-  subroutine solve_mass(mu, x, status, ratio)
+  ! when it is badly conditioned, as `ergon run` (ergon_solve::MassSolver) refuses it:
+  ! rcond, Hager's estimate of the reciprocal 1-norm condition number, below rcond_min.
+  ! The estimate runs when the pivot screen (the smallest over the largest pivot of D in
+  ! M = L D L^T, an upper bound of rcond) falls below screen_rcond, and always on the LU
+  ! path.
+  subroutine solve_mass(mu, x, status, rcond)
     real(dp), intent(in) :: mu(:)
     real(dp), intent(inout) :: x(n)
     integer, intent(out) :: status
-    real(dp), intent(out) :: ratio
-    real(dp), parameter :: pivot_ratio_min = 1.0e-13_dp
-    real(dp) :: a(n, n), row(n), factor, diag, d, s, l
+    real(dp), intent(out) :: rcond
+    real(dp), parameter :: rcond_min = 1.0e-13_dp, screen_rcond = 1.0e-6_dp
+    real(dp) :: m(n, n), a(n, n), row(n), factor, diag, d, l
     integer :: i, j, kk, r, c, p, piv(n)
-    logical :: spd
+    logical :: spd, estimate
     status = 1
-    ratio = 0.0_dp
-    call fill(mu, a)
+    rcond = 0.0_dp
+    piv = 0
+    call fill(mu, m)
+    a = m
     if (any(.not. ieee_is_finite(x))) return
     spd = .true.
     do j = 1, n
@@ -174,26 +260,10 @@ contains
       end if
     end do
     if (spd) then
-      ratio = (minval([(a(i, i), i = 1, n)]) / maxval([(a(i, i), i = 1, n)]))**2   ! of D
-      if (ratio < pivot_ratio_min) then
-        status = 2
-        return
-      end if
-      do i = 1, n                      ! L z = f
-        x(i) = x(i) / a(i, i)
-        do r = i + 1, n
-          x(r) = x(r) - a(r, i) * x(i)
-        end do
-      end do
-      do i = n, 1, -1                  ! L^T x = z
-        s = 0.0_dp
-        do r = i + 1, n
-          s = s + a(r, i) * x(r)
-        end do
-        x(i) = (x(i) - s) / a(i, i)
-      end do
+      rcond = (minval([(a(i, i), i = 1, n)]) / maxval([(a(i, i), i = 1, n)]))**2   ! of D
+      estimate = .not. (rcond >= screen_rcond)
     else
-      call fill(mu, a)
+      a = m
       do i = 1, n
         p = i
         do r = i + 1, n
@@ -213,26 +283,17 @@ contains
           end do
         end do
       end do
-      ratio = minval([(abs(a(i, i)), i = 1, n)]) / maxval([(abs(a(i, i)), i = 1, n)])
-      if (ratio < pivot_ratio_min) then
+      estimate = .true.
+    end if
+    if (estimate) then
+      rcond = 1.0_dp / (maxval(sum(abs(m), dim=1)) * inverse_norm1(a, piv, spd))
+      if (.not. ieee_is_finite(rcond) .or. rcond == 0.0_dp) return
+      if (rcond < rcond_min) then
         status = 2
         return
       end if
-      do i = 1, n
-        s = x(i); x(i) = x(piv(i)); x(piv(i)) = s
-      end do
-      do i = 1, n
-        do r = i + 1, n
-          x(r) = x(r) - a(r, i) * x(i)
-        end do
-      end do
-      do i = n, 1, -1
-        do c = i + 1, n
-          x(i) = x(i) - a(i, c) * x(c)
-        end do
-        x(i) = x(i) / a(i, i)
-      end do
     end if
+    call apply_factor(a, piv, spd, x)
     if (all(ieee_is_finite(x))) status = 0
   end subroutine solve_mass
 
@@ -241,7 +302,7 @@ contains
     real(dp), intent(in) :: t, y(ny), md(nga)
     real(dp), intent(out) :: dy(ny)
     character(len=:), allocatable, intent(out) :: msg
-    real(dp) :: out(ndyn + 1), x(n), ratio
+    real(dp) :: out(ndyn + 1), x(n), rcond
     integer :: i, j, k, status
     character(len=16) :: buf
     msg = ''
@@ -264,13 +325,13 @@ contains
       end if
     end do
     x = out(nm + 1:nm + n)
-    call solve_mass(out(1:nm), x, status, ratio)
+    call solve_mass(out(1:nm), x, status, rcond)
     if (status == 1) then
       msg = 'the mass matrix is singular'
       return
     else if (status == 2) then
-      write (buf, '(es9.1e3)') ratio
-      msg = 'the mass matrix is badly conditioned (pivot ratio '//trim(adjustl(buf))//')'
+      write (buf, '(es9.1e3)') rcond
+      msg = 'the mass matrix is badly conditioned (reciprocal condition number '//trim(adjustl(buf))//')'
       return
     end if
     dy(1:n) = y(n + 1:ny)

@@ -57,36 +57,84 @@ def f64_max(a, b):
     return a if a > b else b
 
 
-# Below this ratio of the smallest to the largest pivot (an upper bound of the reciprocal
-# condition number) a solve is refused, as `ergon run` refuses it.
-PIVOT_RATIO_MIN = 1e-13
+# As `ergon run` (ergon_solve::MassSolver): a solve is refused when the estimated reciprocal
+# 1-norm condition number of M is below RCOND_MIN. Hager's estimate (with Higham's extra test
+# vector) runs on the factorization when the pivot screen, the smallest over the largest
+# pivot of D in M = L D L^T (an upper bound of the reciprocal condition number), falls below
+# SCREEN_RCOND, and always on the LU path.
+RCOND_MIN = 1e-13
+SCREEN_RCOND = 1e-6
 SINGULAR = "the mass matrix is singular"
 
 
-def pivot_ratio(pivots):
-    """The smallest over the largest of the pivots' magnitudes."""
-    lo, hi = math.inf, 0.0
-    for d in pivots:
-        lo, hi = f64_min(lo, abs(d)), f64_max(hi, abs(d))
-    return e_div(lo, hi)
+def apply_factor(a, piv, spd, b):
+    """M^-1 b with the factorization: L of Cholesky when spd, else LU with interchanges."""
+    b = list(b)
+    if spd:
+        for i in range(N):
+            b[i] = e_div(b[i], a[i][i])
+            for r in range(i + 1, N):
+                b[r] -= a[r][i] * b[i]
+        for i in range(N - 1, -1, -1):
+            s = 0.0
+            for r in range(i + 1, N):
+                s += a[r][i] * b[r]
+            b[i] = e_div(b[i] - s, a[i][i])
+    else:
+        for i in range(N):
+            b[i], b[piv[i]] = b[piv[i]], b[i]
+        for i in range(N):
+            for r in range(i + 1, N):
+                b[r] -= a[r][i] * b[i]
+        for i in range(N - 1, -1, -1):
+            for c in range(i + 1, N):
+                b[i] -= a[i][c] * b[c]
+            b[i] = e_div(b[i], a[i][i])
+    return b
 
 
-def badly_conditioned(ratio):
-    return f"the mass matrix is badly conditioned (pivot ratio {ratio:.1e})"
+def inverse_norm1(a, piv, spd):
+    """Hager's estimate of ||M^-1||_1 (M symmetric, so M^-T = M^-1)."""
+    x = [1.0 / N] * N
+    est = 0.0
+    j_prev = None
+    for _ in range(5):
+        x = apply_factor(a, piv, spd, x)
+        y_norm = sum(abs(v) for v in x)
+        if j_prev is not None and y_norm <= est:
+            break
+        est = y_norm
+        z = apply_factor(a, piv, spd, [1.0 if v >= 0.0 else -1.0 for v in x])
+        j = 0
+        for i in range(1, N):
+            if abs(z[i]) >= abs(z[j]):
+                j = i
+        if j_prev is not None and abs(z[j]) <= z[j_prev]:
+            break
+        x = [0.0] * N
+        x[j] = 1.0
+        j_prev = j
+    x = [(1.0 if i % 2 == 0 else -1.0) * (1.0 + (i / (N - 1) if N > 1 else 0.0))
+         for i in range(N)]
+    x = apply_factor(a, piv, spd, x)
+    alt = 2.0 * sum(abs(v) for v in x) / (3.0 * N)
+    return f64_max(est, alt)
 
 
 def solve_mass(mu, f):
     """Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is
     positive definite, otherwise LU with partial pivoting. (x, None), or (None, why)."""
-    a = [[0.0] * N for _ in range(N)]
+    m = [[0.0] * N for _ in range(N)]
     k = 0
     for i in range(N):
         for j in range(i, N):
-            a[i][j] = mu[k]
-            a[j][i] = mu[k]
+            m[i][j] = mu[k]
+            m[j][i] = mu[k]
             k += 1
     if any(not math.isfinite(v) for v in f):
         return None, SINGULAR
+    a = [list(row) for row in m]
+    piv = [0] * N
     spd = True
     for j in range(N):
         for kk in range(j):
@@ -102,29 +150,14 @@ def solve_mass(mu, f):
         else:
             spd = False
             break
-    x = list(f)
     if spd:
         # Of D in M = L D L^T.
-        ratio = pivot_ratio(a[i][i] for i in range(N)) ** 2
-        if ratio < PIVOT_RATIO_MIN:
-            return None, badly_conditioned(ratio)
+        lo, hi = math.inf, 0.0
         for i in range(N):
-            x[i] = e_div(x[i], a[i][i])
-            for r in range(i + 1, N):
-                x[r] -= a[r][i] * x[i]
-        for i in range(N - 1, -1, -1):
-            s = 0.0
-            for r in range(i + 1, N):
-                s += a[r][i] * x[r]
-            x[i] = e_div(x[i] - s, a[i][i])
+            lo, hi = f64_min(lo, a[i][i]), f64_max(hi, a[i][i])
+        estimate = not (e_div(lo, hi) ** 2 >= SCREEN_RCOND)
     else:
-        k = 0
-        for i in range(N):
-            for j in range(i, N):
-                a[i][j] = mu[k]
-                a[j][i] = mu[k]
-                k += 1
-        piv = [0] * N
+        a = [list(row) for row in m]
         for i in range(N):
             p = i
             for r in range(i + 1, N):
@@ -141,18 +174,16 @@ def solve_mass(mu, f):
                 a[r][i] = l
                 for c in range(i + 1, N):
                     a[r][c] -= l * a[i][c]
-        ratio = pivot_ratio(a[i][i] for i in range(N))
-        if ratio < PIVOT_RATIO_MIN:
-            return None, badly_conditioned(ratio)
-        for i in range(N):
-            x[i], x[piv[i]] = x[piv[i]], x[i]
-        for i in range(N):
-            for r in range(i + 1, N):
-                x[r] -= a[r][i] * x[i]
-        for i in range(N - 1, -1, -1):
-            for c in range(i + 1, N):
-                x[i] -= a[i][c] * x[c]
-            x[i] = e_div(x[i], a[i][i])
+        estimate = True
+    if estimate:
+        norm = max(sum(abs(v) for v in row) for row in m)
+        rcond = e_div(1.0, norm * inverse_norm1(a, piv, spd))
+        if not math.isfinite(rcond) or rcond == 0.0:
+            return None, SINGULAR
+        if rcond < RCOND_MIN:
+            return None, ("the mass matrix is badly conditioned "
+                          f"(reciprocal condition number {rcond:.1e})")
+    x = apply_factor(a, piv, spd, f)
     if any(not math.isfinite(v) for v in x):
         return None, SINGULAR
     return x, None

@@ -39,43 +39,121 @@ fn distance(kind: u8, mode: f64, g: f64) -> f64 {
     }
 }
 
-/// Below this ratio of the smallest to the largest pivot (an upper bound of the reciprocal
-/// condition number) a solve is refused, as `ergon run` refuses it.
-const PIVOT_RATIO_MIN: f64 = 1e-13;
+/// As `ergon run` (`ergon_solve::MassSolver`): a solve is refused when the estimated
+/// reciprocal 1-norm condition number of M is below `RCOND_MIN`. Hager's estimate (with
+/// Higham's extra test vector) runs on the factorization when the pivot screen, the smallest
+/// over the largest pivot of D in M = L D L^T (an upper bound of the reciprocal condition
+/// number), falls below `SCREEN_RCOND`, and always on the LU path.
+const RCOND_MIN: f64 = 1e-13;
+const SCREEN_RCOND: f64 = 1e-6;
 
 const SINGULAR: &str = "the mass matrix is singular";
 
-/// The smallest over the largest of the pivots' magnitudes.
-fn pivot_ratio(pivots: impl Iterator<Item = f64>) -> f64 {
-    let (lo, hi) = pivots.fold((f64::INFINITY, 0.0_f64), |(lo, hi), d| {
-        (lo.min(d.abs()), hi.max(d.abs()))
-    });
-    lo / hi
+/// The factorization of one mass matrix: L (Cholesky, lower triangle) or LU with the row
+/// interchanges `piv`.
+struct Factor {
+    a: [[f64; N]; N],
+    piv: [usize; N],
+    spd: bool,
+}
+
+impl Factor {
+    /// b := M^-1 b.
+    fn apply(&self, b: &mut [f64; N]) {
+        let a = &self.a;
+        if self.spd {
+            for i in 0..N {
+                b[i] /= a[i][i];
+                for r in i + 1..N {
+                    b[r] -= a[r][i] * b[i];
+                }
+            }
+            for i in (0..N).rev() {
+                let mut s = 0.0;
+                for r in i + 1..N {
+                    s += a[r][i] * b[r];
+                }
+                b[i] = (b[i] - s) / a[i][i];
+            }
+        } else {
+            for i in 0..N {
+                b.swap(i, self.piv[i]);
+            }
+            for i in 0..N {
+                for r in i + 1..N {
+                    b[r] -= a[r][i] * b[i];
+                }
+            }
+            for i in (0..N).rev() {
+                for c in i + 1..N {
+                    b[i] -= a[i][c] * b[c];
+                }
+                b[i] /= a[i][i];
+            }
+        }
+    }
+
+    /// Hager's estimate of ||M^-1||_1 (M symmetric, so M^-T = M^-1).
+    fn inverse_norm1(&self) -> f64 {
+        let mut x = [1.0 / N as f64; N];
+        let mut z = [0.0f64; N];
+        let mut est = 0.0f64;
+        let mut j_prev: Option<usize> = None;
+        for _ in 0..5 {
+            self.apply(&mut x);
+            let y_norm: f64 = x.iter().map(|v| v.abs()).sum();
+            if j_prev.is_some() && y_norm <= est {
+                break;
+            }
+            est = y_norm;
+            for i in 0..N {
+                z[i] = if x[i] >= 0.0 { 1.0 } else { -1.0 };
+            }
+            self.apply(&mut z);
+            let j = (0..N).max_by(|&p, &q| z[p].abs().total_cmp(&z[q].abs())).unwrap_or(0);
+            if let Some(jp) = j_prev {
+                if z[j].abs() <= z[jp] {
+                    break;
+                }
+            }
+            x = [0.0; N];
+            x[j] = 1.0;
+            j_prev = Some(j);
+        }
+        for (i, xi) in x.iter_mut().enumerate() {
+            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+            let ramp = if N > 1 { i as f64 / (N - 1) as f64 } else { 0.0 };
+            *xi = sign * (1.0 + ramp);
+        }
+        self.apply(&mut x);
+        let alt = 2.0 * x.iter().map(|v| v.abs()).sum::<f64>() / (3.0 * N as f64);
+        est.max(alt)
+    }
+}
+
+/// ||M||_1 of the symmetric matrix.
+fn norm1(a: &[[f64; N]; N]) -> f64 {
+    a.iter().map(|row| row.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max)
 }
 
 /// Solve M x = f for the symmetric M (packed upper triangle): Cholesky when M is positive
 /// definite, otherwise LU with partial pivoting. The message when M is singular or badly
 /// conditioned.
 fn solve_mass(mu: &[f64], f: &[f64]) -> Result<[f64; N], String> {
-    let badly = |ratio: f64| format!("the mass matrix is badly conditioned (pivot ratio {ratio:.1e})");
-    let mut a = [[0.0f64; N]; N];
-    let fill = |a: &mut [[f64; N]; N]| {
-        let mut k = 0;
-        for i in 0..N {
-            for j in i..N {
-                a[i][j] = mu[k];
-                a[j][i] = mu[k];
-                k += 1;
-            }
+    let mut m = [[0.0f64; N]; N];
+    let mut k = 0;
+    for i in 0..N {
+        for j in i..N {
+            m[i][j] = mu[k];
+            m[j][i] = mu[k];
+            k += 1;
         }
-    };
-    fill(&mut a);
+    }
     if f.iter().any(|v| !v.is_finite()) {
         return Err(SINGULAR.to_string());
     }
-    let mut x = [0.0f64; N];
-    x.copy_from_slice(&f[..N]);
-    let mut spd = true;
+    let mut fac = Factor { a: m, piv: [0usize; N], spd: true };
+    let a = &mut fac.a;
     'chol: for j in 0..N {
         for kk in 0..j {
             let factor = a[j][kk];
@@ -91,32 +169,19 @@ fn solve_mass(mu: &[f64], f: &[f64]) -> Result<[f64; N], String> {
                 a[i][j] /= d;
             }
         } else {
-            spd = false;
+            fac.spd = false;
             break 'chol;
         }
     }
-    if spd {
+    let estimate = if fac.spd {
         // Of D in M = L D L^T.
-        let ratio = pivot_ratio((0..N).map(|i| a[i][i])).powi(2);
-        if ratio < PIVOT_RATIO_MIN {
-            return Err(badly(ratio));
-        }
-        for i in 0..N {
-            x[i] /= a[i][i];
-            for r in i + 1..N {
-                x[r] -= a[r][i] * x[i];
-            }
-        }
-        for i in (0..N).rev() {
-            let mut s = 0.0;
-            for r in i + 1..N {
-                s += a[r][i] * x[r];
-            }
-            x[i] = (x[i] - s) / a[i][i];
-        }
+        let (lo, hi) = (0..N).fold((f64::INFINITY, 0.0f64), |(lo, hi), i| {
+            (lo.min(fac.a[i][i]), hi.max(fac.a[i][i]))
+        });
+        !((lo / hi).powi(2) >= SCREEN_RCOND)
     } else {
-        fill(&mut a);
-        let mut piv = [0usize; N];
+        let a = &mut fac.a;
+        *a = m;
         for i in 0..N {
             let mut p = i;
             for r in i + 1..N {
@@ -124,7 +189,7 @@ fn solve_mass(mu: &[f64], f: &[f64]) -> Result<[f64; N], String> {
                     p = r;
                 }
             }
-            piv[i] = p;
+            fac.piv[i] = p;
             a.swap(i, p);
             let d = a[i][i];
             if d == 0.0 {
@@ -138,25 +203,22 @@ fn solve_mass(mu: &[f64], f: &[f64]) -> Result<[f64; N], String> {
                 }
             }
         }
-        let ratio = pivot_ratio((0..N).map(|i| a[i][i]));
-        if ratio < PIVOT_RATIO_MIN {
-            return Err(badly(ratio));
+        true
+    };
+    if estimate {
+        let rcond = 1.0 / (norm1(&m) * fac.inverse_norm1());
+        if !rcond.is_finite() || rcond == 0.0 {
+            return Err(SINGULAR.to_string());
         }
-        for i in 0..N {
-            x.swap(i, piv[i]);
-        }
-        for i in 0..N {
-            for r in i + 1..N {
-                x[r] -= a[r][i] * x[i];
-            }
-        }
-        for i in (0..N).rev() {
-            for c in i + 1..N {
-                x[i] -= a[i][c] * x[c];
-            }
-            x[i] /= a[i][i];
+        if rcond < RCOND_MIN {
+            return Err(format!(
+                "the mass matrix is badly conditioned (reciprocal condition number {rcond:.1e})"
+            ));
         }
     }
+    let mut x = [0.0f64; N];
+    x.copy_from_slice(&f[..N]);
+    fac.apply(&mut x);
     if x.iter().any(|v| !v.is_finite()) {
         return Err(SINGULAR.to_string());
     }
