@@ -463,6 +463,8 @@ fn a_badly_conditioned_mass_matrix_stops_every_program_as_it_stops_ergon_run() {
                 "{lang:?}: {got:e} against ergon run's {rcond:e}"
             );
             assert!(err.contains(" at t = 0"), "{lang:?}: {err}");
+            // The message and nothing after it (gfortran's `error stop` added a backtrace).
+            assert_eq!(err.trim_end().lines().count(), 1, "{lang:?}: {err}");
         }
     }
 }

@@ -81,7 +81,9 @@ contains
       write (error_unit, '(a)', advance='no') trim(state_names(i))//' = '//num(y(i))
     end do
     write (error_unit, '(a)') ')'
-    error stop 2
+    ! Not `error stop`: gfortran follows that with a backtrace of the runtime's frames,
+    ! which says nothing to the user after the message above.
+    stop 2, quiet=.true.
   end subroutine fail
 
   ! ---- The first-order system y' = [q', M^-1 f] -------------------------------------
