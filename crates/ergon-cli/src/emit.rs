@@ -38,19 +38,23 @@ pub fn emit(args: &EmitArgs) -> Result<(), Exit> {
     let run = run_options(&args.solver)?;
     let (input, mut compiled) = input::compile(&args.model, Backend::Interpreter, &run.overrides)?;
     let format = number_format(args.format.as_deref(), &input)?;
-    let equations = ergon_engine::equations_text(&mut compiled);
-    let opts = EmitOptions {
+    let mut opts = EmitOptions {
         lang,
         run,
         format: Some(format),
         source_name: args.model.display().to_string(),
-        equations: Some(equations),
+        equations: None,
         column_names: deck_columns(&input),
     };
-    let program = ergon_emit::emit(&compiled, &opts).map_err(|e| {
+    let refused = |e: ergon_emit::EmitError| {
         report_error(&e.to_string());
         Exit(1)
-    })?;
+    };
+    // A model the generated programs cannot run is told so before its equations are printed
+    // for the program's listing.
+    ergon_emit::check(&compiled, &opts).map_err(refused)?;
+    opts.equations = Some(ergon_engine::equations_text(&mut compiled));
+    let program = ergon_emit::emit(&compiled, &opts).map_err(refused)?;
     match &args.output {
         Some(out) => std::fs::write(out, program).map_err(|e| {
             report_error(&format!("cannot write `{}`: {e}", out.display()));

@@ -289,3 +289,14 @@ fn linearize_prints_the_modes_of_the_spring_chain() {
     // w1 = 2*5*sin(pi/8) rad/s = 0.6090595990 Hz.
     assert!(out.contains("6.090595990e-01"), "{out}");
 }
+
+#[test]
+fn emit_says_at_once_what_a_model_needs_that_generated_programs_lack() {
+    // The DDTS table has events and states: the refusal comes before its equations are
+    // printed for the program's listing (which once ran the machine out of memory).
+    let o = ergon(&["emit", "models/ddts/active_table.erg", "--lang", "c"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("generated programs do not support"), "{err}");
+    assert!(o.stdout.is_empty());
+}

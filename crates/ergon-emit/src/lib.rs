@@ -84,6 +84,13 @@ pub struct EmitOptions {
     pub column_names: Option<Vec<String>>,
 }
 
+/// Whether [`emit`] can write a program for this model and these options, without writing
+/// it: a caller that computes something dear for the program (the listing of the equations)
+/// checks first, so that an unsupported model gets its error at once.
+pub fn check(compiled: &Compiled, opts: &EmitOptions) -> Result<(), EmitError> {
+    plan::Plan::new(compiled, opts).map(|_| ())
+}
+
 /// Writes the program text for `compiled` run with `opts`.
 pub fn emit(compiled: &Compiled, opts: &EmitOptions) -> Result<String, EmitError> {
     let plan = plan::Plan::new(compiled, opts)?;

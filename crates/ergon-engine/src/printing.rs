@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use ergon_sym::{ExprId, Node};
+use ergon_sym::{ExprId, Node, SharedNames};
 
 use crate::Compiled;
 
@@ -37,10 +37,30 @@ fn readable(c: &mut Compiled) -> ergon_mech::Equations {
     eq
 }
 
+/// Equations that would print as more nodes than this (every use of a shared subexpression
+/// written out again) print their shared subexpressions once, by name.
+const TREE_LIMIT: u64 = 50_000;
+/// The smallest subexpression worth a name, in nodes as printed.
+const NAMED_MIN: u64 = 12;
+
+/// Names for the shared subexpressions of the equations when written out whole they would
+/// be too long to read (or to hold: the DDTS table's tree has billions of nodes).
+fn shared_names(c: &Compiled, eq: &ergon_mech::Equations) -> SharedNames {
+    let pool = &c.model.pool;
+    let mut roots: Vec<ExprId> = eq.mass.iter().flatten().copied().collect();
+    roots.extend_from_slice(&eq.rhs);
+    if pool.tree_size(&roots) <= TREE_LIMIT {
+        return SharedNames::none();
+    }
+    pool.shared_names(&roots, NAMED_MIN, "w")
+}
+
 /// The mass matrix, right-hand side and each coordinate's equation, as plain text in the model
-/// language's notation.
+/// language's notation. Large equations define their shared subexpressions first
+/// (`w1 = ...`) and use them by name.
 pub fn equations_text(c: &mut Compiled) -> String {
     let eq = &readable(c);
+    let shared = &shared_names(c, eq);
     let pool = &c.model.pool;
     let names: Vec<&str> = c.model.coords.iter().map(|k| k.name.as_str()).collect();
     let n = names.len();
@@ -53,6 +73,16 @@ pub fn equations_text(c: &mut Compiled) -> String {
         "Equations of motion M*q'' = f, q = ({})",
         names.join(", ")
     );
+    if !shared.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nShared subexpressions ({}, each defined once and used by name below):",
+            shared.definitions().count()
+        );
+        for (name, e) in shared.definitions() {
+            let _ = writeln!(s, "  {name} = {}", pool.display_definition(e, shared));
+        }
+    }
     let _ = writeln!(
         s,
         "\nMass matrix M (symmetric; entries on and above the diagonal):"
@@ -64,13 +94,13 @@ pub fn equations_text(c: &mut Compiled) -> String {
                 "  M[{}, {}] = {}",
                 names[i],
                 names[j],
-                pool.display(eq.mass[i][j])
+                pool.display_named(eq.mass[i][j], shared)
             );
         }
     }
     let _ = writeln!(s, "\nRight-hand side f:");
     for (name, f) in names.iter().zip(&eq.rhs) {
-        let _ = writeln!(s, "  f[{name}] = {}", pool.display(*f));
+        let _ = writeln!(s, "  f[{name}] = {}", pool.display_named(*f, shared));
     }
     let _ = writeln!(s, "\nEquations:");
     let zero_id = |e: ExprId| pool.as_number(e).is_some_and(|x| x.is_zero());
@@ -84,10 +114,10 @@ pub fn equations_text(c: &mut Compiled) -> String {
             let acc = format!("{name}''");
             let term = if pool.as_number(m).is_some_and(|x| x.is_one()) {
                 acc
-            } else if is_sum(c, m) {
-                format!("({})*{acc}", pool.display(m))
+            } else if is_sum(c, m) && shared.name(m).is_none() {
+                format!("({})*{acc}", pool.display_named(m, shared))
             } else {
-                format!("{}*{acc}", pool.display(m))
+                format!("{}*{acc}", pool.display_named(m, shared))
             };
             lhs.push(term);
         }
@@ -96,7 +126,7 @@ pub fn equations_text(c: &mut Compiled) -> String {
             "  {}: {} = {}",
             names[i],
             lhs.join(" + "),
-            pool.display(eq.rhs[i])
+            pool.display_named(eq.rhs[i], shared)
         );
     }
     s
@@ -105,9 +135,18 @@ pub fn equations_text(c: &mut Compiled) -> String {
 /// The same equations as a LaTeX `aligned` block.
 pub fn equations_latex(c: &mut Compiled) -> String {
     let eq = &readable(c);
+    let names = &shared_names(c, eq);
     let pool = &c.model.pool;
     let n = c.model.coords.len();
     let mut s = String::from("\\begin{aligned}\n");
+    for (_, e) in names.definitions() {
+        let _ = writeln!(
+            s,
+            "  {} &= {} \\\\",
+            pool.latex_named(e, names, false),
+            pool.latex_named(e, names, true)
+        );
+    }
     let zero_id = |e: ExprId| pool.as_number(e).is_some_and(|x| x.is_zero());
     for i in 0..n {
         let mut lhs = Vec::new();
@@ -119,15 +158,23 @@ pub fn equations_latex(c: &mut Compiled) -> String {
             let accel = pool.latex(c.model.coords[j].qdd);
             let term = if pool.as_number(m).is_some_and(|x| x.is_one()) {
                 accel
-            } else if is_sum(c, m) {
-                format!("\\left({}\\right) {accel}", pool.latex(m))
+            } else if is_sum(c, m) && names.name(m).is_none() {
+                format!(
+                    "\\left({}\\right) {accel}",
+                    pool.latex_named(m, names, false)
+                )
             } else {
-                format!("{} {accel}", pool.latex(m))
+                format!("{} {accel}", pool.latex_named(m, names, false))
             };
             lhs.push(term);
         }
         let sep = if i + 1 < n { " \\\\" } else { "" };
-        let _ = writeln!(s, "  {} &= {}{sep}", lhs.join(" + "), pool.latex(eq.rhs[i]));
+        let _ = writeln!(
+            s,
+            "  {} &= {}{sep}",
+            lhs.join(" + "),
+            pool.latex_named(eq.rhs[i], names, false)
+        );
     }
     s.push_str("\\end{aligned}\n");
     s

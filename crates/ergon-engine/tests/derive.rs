@@ -4,7 +4,8 @@
 
 mod common;
 
-use ergon_engine::Backend;
+use ergon_engine::{Backend, RunOptions};
+use ergon_sym::Pool;
 
 fn derive_text(model: &str) -> String {
     let mut c = common::compile(model, Backend::Interpreter);
@@ -98,4 +99,62 @@ fn printed_equations_equal_hand_derivations() {
             assert!((v - w).abs() < 1e-12 * (1.0 + w.abs()), "{v} vs {w}");
         }
     }
+}
+
+/// Printed with its shared subexpressions named, an expression is a fraction of its length
+/// and means the same: the names as `let`s of a model, and both texts as its outputs, give
+/// the same numbers.
+#[test]
+fn shared_subexpressions_print_once_and_mean_the_same() {
+    // e_k = (e_{k-1} + x)*(e_{k-1} - y), k = 1..8: 25 nodes, a tree of about 2^9.
+    let mut p = Pool::new();
+    let (x, y) = (p.symbol("x"), p.symbol("y"));
+    let mut e = p.add(x, y);
+    for _ in 0..8 {
+        let a = p.add(e, x);
+        let b = p.sub(e, y);
+        e = p.mul(a, b);
+    }
+    let names = p.shared_names(&[e], 3, "w");
+    assert!(!names.is_empty());
+    let full = p.display(e).to_string();
+    let named = p.display_named(e, &names).to_string();
+    assert!(
+        named.len() * 20 < full.len(),
+        "{} against {} characters",
+        named.len(),
+        full.len()
+    );
+    assert!(p.tree_size(&[e]) > 500, "{}", p.tree_size(&[e]));
+    let mut src = String::from("param x = 0.3, y = 0.7\ncoord q = 0, q' = 0\nT = 1/2*q'^2\n");
+    for (name, d) in names.definitions() {
+        src.push_str(&format!(
+            "let {name} = {}\n",
+            p.display_definition(d, &names)
+        ));
+    }
+    src.push_str(&format!(
+        "output named = {named}, whole = {full}\nsim stop = 0.1, print = 0.1\n"
+    ));
+    let loaded = ergon_engine::load(&src).unwrap_or_else(|d| panic!("{d:?}\n{src}"));
+    let c = ergon_engine::compile(loaded.model, Backend::Interpreter).expect("compiles");
+    let run = c.run(&RunOptions::default()).expect("runs");
+    let (a, b) = (run.rows[0][1], run.rows[0][2]);
+    assert!(a.is_finite() && a != 0.0, "{a}");
+    assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} against {b}");
+}
+
+/// The DDTS table's equations, whose tree has billions of nodes, print in a few hundred
+/// kilobytes (before, the expansion for printing ran the machine out of memory).
+#[test]
+fn the_ddts_equations_print_with_their_shared_subexpressions_named() {
+    let text = derive_text("ddts/active_table.erg");
+    assert!(text.len() < 1_000_000, "{} bytes", text.len());
+    assert!(
+        text.contains("\nShared subexpressions ("),
+        "{}",
+        &text[..500]
+    );
+    assert!(text.contains("\n  M[X, X] = "));
+    assert!(text.contains("\n  ze[6]: "));
 }

@@ -23,6 +23,7 @@ mod node;
 mod number;
 mod pool;
 mod print;
+mod shared;
 mod transform;
 
 pub use diff::TimeDerivative;
@@ -32,3 +33,4 @@ pub use number::Number;
 pub use pool::Pool;
 pub use print::DisplayExpr;
 pub use rustc_hash::FxHashMap;
+pub use shared::SharedNames;

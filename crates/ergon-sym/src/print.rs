@@ -10,6 +10,7 @@ use std::fmt;
 use crate::node::{CmpOp, ExprId, Func, Node};
 use crate::number::Number;
 use crate::pool::Pool;
+use crate::shared::SharedNames;
 
 const IF: u8 = 0;
 const OR: u8 = 1;
@@ -29,6 +30,9 @@ struct Piece(String, u8);
 pub struct DisplayExpr<'a> {
     pool: &'a Pool,
     e: ExprId,
+    names: Option<&'a SharedNames>,
+    /// Print `e` itself, not its name (the right side of its definition).
+    definition: bool,
 }
 
 impl fmt::Display for DisplayExpr<'_> {
@@ -36,15 +40,47 @@ impl fmt::Display for DisplayExpr<'_> {
         let p = Printer {
             pool: self.pool,
             latex: false,
+            names: self.names,
         };
-        f.write_str(&p.expr(self.e).0)
+        let piece = if self.definition {
+            p.body(self.e)
+        } else {
+            p.expr(self.e)
+        };
+        f.write_str(&piece.0)
     }
 }
 
 impl Pool {
     /// Plain text in the Ergon language; parsing it back gives the same expression.
     pub fn display(&self, e: ExprId) -> DisplayExpr<'_> {
-        DisplayExpr { pool: self, e }
+        DisplayExpr {
+            pool: self,
+            e,
+            names: None,
+            definition: false,
+        }
+    }
+
+    /// [`display`](Self::display) with the subexpressions of `names` printed as their names.
+    pub fn display_named<'a>(&'a self, e: ExprId, names: &'a SharedNames) -> DisplayExpr<'a> {
+        DisplayExpr {
+            pool: self,
+            e,
+            names: Some(names),
+            definition: false,
+        }
+    }
+
+    /// The right side of the definition of a named subexpression: `e` itself, with the
+    /// other names in it.
+    pub fn display_definition<'a>(&'a self, e: ExprId, names: &'a SharedNames) -> DisplayExpr<'a> {
+        DisplayExpr {
+            pool: self,
+            e,
+            names: Some(names),
+            definition: true,
+        }
     }
 
     /// LaTeX: `\frac`, `\sin`, `q'` as `\dot{q}`, `q1` as `q_{1}`, greek names as letters.
@@ -52,15 +88,33 @@ impl Pool {
         Printer {
             pool: self,
             latex: true,
+            names: None,
         }
         .expr(e)
         .0
+    }
+
+    /// [`latex`](Self::latex) with the subexpressions of `names` printed as their names; with
+    /// `definition`, `e` itself (the right side of its definition).
+    pub fn latex_named(&self, e: ExprId, names: &SharedNames, definition: bool) -> String {
+        let p = Printer {
+            pool: self,
+            latex: true,
+            names: Some(names),
+        };
+        if definition {
+            p.body(e).0
+        } else {
+            p.expr(e).0
+        }
     }
 }
 
 struct Printer<'a> {
     pool: &'a Pool,
     latex: bool,
+    /// Subexpressions printed as their names (see [`SharedNames`]).
+    names: Option<&'a SharedNames>,
 }
 
 impl Printer<'_> {
@@ -78,7 +132,28 @@ impl Printer<'_> {
         self.wrap(self.expr(e), min)
     }
 
+    /// The name of `e`, when it is printed as one.
+    fn name(&self, e: ExprId) -> Option<Piece> {
+        let name = self.names?.name(e)?;
+        Some(Piece(
+            if self.latex {
+                latex_symbol(name)
+            } else {
+                name.to_string()
+            },
+            ATOM,
+        ))
+    }
+
     fn expr(&self, e: ExprId) -> Piece {
+        match self.name(e) {
+            Some(p) => p,
+            None => self.body(e),
+        }
+    }
+
+    /// `e` itself, its children by their names where they have one.
+    fn body(&self, e: ExprId) -> Piece {
         match self.pool.node(e) {
             Node::Num(n) => self.number(n),
             Node::Sym(s) => Piece(
@@ -90,8 +165,10 @@ impl Printer<'_> {
                 ATOM,
             ),
             Node::Add(xs) => self.add(xs),
-            Node::Mul(xs) => self.mul(xs, false),
-            Node::Pow(..) => self.mul(std::slice::from_ref(&e), false),
+            Node::Mul(xs) => self.mul(xs, false, None),
+            // A power prints as a product of one factor: itself, which must not print as its
+            // own name when this is its definition.
+            Node::Pow(..) => self.mul(std::slice::from_ref(&e), false, Some(e)),
             Node::Fn(f, xs) => self.func(*f, xs),
             Node::Cmp(op, a, b) => {
                 let s = if self.latex {
@@ -170,10 +247,14 @@ impl Printer<'_> {
         let mut negs = Vec::new();
         let mut konst = None;
         for &t in xs {
+            if let Some(p) = self.name(t) {
+                pos.push(p.0);
+                continue;
+            }
             match self.pool.node(t) {
                 Node::Num(n) => konst = Some(*n),
                 Node::Mul(fs) if self.coeff(fs).is_some_and(|c| c.is_negative()) => {
-                    negs.push(self.wrap(self.mul(fs, true), MUL))
+                    negs.push(self.wrap(self.mul(fs, true, None), MUL))
                 }
                 _ => pos.push(self.sub(t, MUL)),
             }
@@ -222,8 +303,16 @@ impl Printer<'_> {
         }
     }
 
-    /// A product; with `negate`, the product with its coefficient's sign flipped.
-    fn mul(&self, fs: &[ExprId], negate: bool) -> Piece {
+    /// A product; with `negate`, the product with its coefficient's sign flipped. A factor
+    /// `unnamed` prints as itself, not as its name.
+    fn mul(&self, fs: &[ExprId], negate: bool, unnamed: Option<ExprId>) -> Piece {
+        let name = |f: ExprId| {
+            if Some(f) == unnamed {
+                None
+            } else {
+                self.name(f)
+            }
+        };
         let mut c = Number::int(1);
         let mut start = 0;
         if let Some(n) = self.coeff(fs) {
@@ -235,13 +324,17 @@ impl Printer<'_> {
         }
         if c.is_one()
             && fs.len() == start + 1
-            && !matches!(self.pool.node(fs[start]), Node::Pow(..))
+            && (name(fs[start]).is_some() || !matches!(self.pool.node(fs[start]), Node::Pow(..)))
         {
             return self.expr(fs[start]);
         }
         let mut num: Vec<String> = Vec::new();
         let mut den: Vec<String> = Vec::new();
         for &f in &fs[start..] {
+            if let Some(p) = name(f) {
+                num.push(p.0);
+                continue;
+            }
             match self.pool.node(f) {
                 Node::Pow(b, x) => {
                     let (b, x) = (*b, *x);
@@ -251,7 +344,7 @@ impl Printer<'_> {
                             den.push(self.power(b, self.number(&m), is_half(&m), m.is_one()));
                         }
                         Node::Mul(xf) if self.coeff(xf).is_some_and(|k| k.is_negative()) => {
-                            let m = self.mul(xf, true);
+                            let m = self.mul(xf, true, None);
                             let (h, o) = match self.coeff(xf).map(|k| k.neg()) {
                                 Some(k) if xf.len() == 1 => (is_half(&k), k.is_one()),
                                 _ => (false, false),

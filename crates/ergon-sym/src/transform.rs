@@ -9,6 +9,26 @@ use crate::pool::{Pool, ONE, ZERO};
 /// would dwarf anything a caller could use.
 const MAX_EXPAND_POWER: i64 = 64;
 
+/// `Pool::simplify`'s budget of products of terms, per operation of the expression.
+const SIMPLIFY_PRODUCTS_PER_OP: usize = 8;
+/// `Pool::simplify`'s budget of products of terms for small expressions.
+const SIMPLIFY_PRODUCTS_MIN: usize = 4_000;
+
+/// How many more products of terms an expansion may form.
+struct Budget {
+    left: usize,
+    exhausted: bool,
+}
+
+impl Budget {
+    fn unlimited() -> Self {
+        Budget {
+            left: usize::MAX,
+            exhausted: false,
+        }
+    }
+}
+
 impl Pool {
     /// Simultaneous substitution: every occurrence of a key of `map` (a symbol or any
     /// subexpression, matched by id) is replaced by its value, and the result re-canonicalized.
@@ -54,15 +74,35 @@ impl Pool {
     /// Distribute products over sums and expand positive integer powers of sums (up to the
     /// 64th), recursively. Only done when a caller asks; memoized for the life of the pool.
     pub fn expand(&mut self, e: ExprId) -> ExprId {
+        self.expand_rec(e, &mut Budget::unlimited())
+    }
+
+    /// [`expand`](Self::expand), or `None` once more than `products` products of terms
+    /// would be formed: a product of sums of sums grows exponentially with its depth, so a
+    /// DAG of a few thousand operations can expand past any memory (the DDTS table's
+    /// equations did). What was expanded before the budget ran out stays memoized.
+    pub fn expand_within(&mut self, e: ExprId, products: usize) -> Option<ExprId> {
+        let mut budget = Budget {
+            left: products,
+            exhausted: false,
+        };
+        let r = self.expand_rec(e, &mut budget);
+        (!budget.exhausted).then_some(r)
+    }
+
+    fn expand_rec(&mut self, e: ExprId, budget: &mut Budget) -> ExprId {
         if let Some(&r) = self.expand_memo.get(&e) {
             return r;
         }
-        let inner = self.rebuild(e, &mut |p, c| p.expand(c));
+        if budget.exhausted {
+            return e;
+        }
+        let inner = self.rebuild(e, &mut |p, c| p.expand_rec(c, budget));
         let r = match self.node(inner).clone() {
             Node::Mul(xs) => {
                 let mut acc = vec![ONE];
                 for &f in xs.iter() {
-                    acc = self.distribute(&acc, f);
+                    acc = self.distribute(&acc, f, budget);
                 }
                 self.sum(&acc)
             }
@@ -71,7 +111,7 @@ impl Pool {
                 (Node::Add(_), Some(n)) if (2..=MAX_EXPAND_POWER).contains(&n) => {
                     let mut acc = vec![ONE];
                     for _ in 0..n {
-                        acc = self.distribute(&acc, b);
+                        acc = self.distribute(&acc, b, budget);
                     }
                     self.sum(&acc)
                 }
@@ -79,18 +119,29 @@ impl Pool {
             },
             _ => inner,
         };
+        // A result made after the budget ran out is incomplete: never remembered.
+        if budget.exhausted {
+            return e;
+        }
         self.expand_memo.insert(e, r);
         self.expand_memo.insert(r, r);
         r
     }
 
-    /// The terms of `(sum of acc) * f`, with `f` split into its terms if it is a sum.
-    fn distribute(&mut self, acc: &[ExprId], f: ExprId) -> Vec<ExprId> {
+    /// The terms of `(sum of acc) * f`, with `f` split into its terms if it is a sum; no
+    /// terms once the budget is exhausted.
+    fn distribute(&mut self, acc: &[ExprId], f: ExprId, budget: &mut Budget) -> Vec<ExprId> {
         let fs: Vec<ExprId> = match self.node(f) {
             Node::Add(ts) => ts.to_vec(),
             _ => vec![f],
         };
-        let mut out = Vec::with_capacity(acc.len() * fs.len());
+        let products = acc.len() * fs.len();
+        if budget.exhausted || products > budget.left {
+            budget.exhausted = true;
+            return Vec::new();
+        }
+        budget.left -= products;
+        let mut out = Vec::with_capacity(products);
         for &a in acc {
             for &b in &fs {
                 out.push(self.mul(a, b));
@@ -167,12 +218,25 @@ impl Pool {
     /// whichever of `e` and the result has fewer operations, so it never makes things worse.
     /// Only done when a caller asks (printing of derived equations); compiled code uses the
     /// unexpanded DAG.
+    ///
+    /// The expansions are bounded (see [`expand_within`](Self::expand_within)): past 8
+    /// products of terms per operation of `e` (and at least 4,000), `e` is returned as it
+    /// is; an expansion that large could not come back smaller than `e` without wholesale
+    /// cancellation.
     pub fn simplify(&mut self, e: ExprId) -> ExprId {
-        let expanded = self.expand(e);
+        let ops = self.count_ops(&[e]);
+        let budget = ops
+            .saturating_mul(SIMPLIFY_PRODUCTS_PER_OP)
+            .max(SIMPLIFY_PRODUCTS_MIN);
+        let Some(expanded) = self.expand_within(e, budget) else {
+            return e;
+        };
         let mut memo = FxHashMap::default();
         let reduced = self.reduce_sin_squares(expanded, &mut memo);
-        let r = self.expand(reduced);
-        if self.count_ops(&[r]) <= self.count_ops(&[e]) {
+        let Some(r) = self.expand_within(reduced, budget) else {
+            return e;
+        };
+        if self.count_ops(&[r]) <= ops {
             r
         } else {
             e

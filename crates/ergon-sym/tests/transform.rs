@@ -27,6 +27,38 @@ fn expand_cancels_what_construction_keeps() {
 }
 
 #[test]
+fn a_bounded_expansion_gives_up_on_a_blow_up_and_agrees_below_it() {
+    let mut p = Pool::new();
+    // The product of 40 binomials (x + y_k), nested so that the DAG stays 120 nodes: fully
+    // expanded, 2^40 terms, which `expand` would build until memory ran out.
+    let x = p.symbol("x");
+    let mut e = p.one();
+    for k in 0..40 {
+        let y = p.symbol(&format!("y{k}"));
+        let s = p.add(x, y);
+        e = p.mul(e, s);
+        let z = p.symbol(&format!("z{k}"));
+        e = p.add(e, z);
+    }
+    assert_eq!(p.expand_within(e, 100_000), None);
+    // `simplify` (for printing) keeps the expression as it is, at once.
+    assert_eq!(p.simplify(e), e);
+    // Small enough, the bounded expansion is the expansion.
+    let y0 = p.symbol("y0");
+    let xy = p.add(x, y0);
+    let c = p.powi(xy, 3);
+    let bounded = p.expand_within(c, 100);
+    assert_eq!(bounded, Some(p.expand(c)));
+    // A budget that runs out half-way leaves nothing half-expanded in the memo.
+    let z1 = p.symbol("z1");
+    let xz = p.add(x, z1);
+    let d = p.powi(xz, 12);
+    assert_eq!(p.expand_within(d, 20), None);
+    let full = p.expand(d);
+    assert_eq!(p.display(full).to_string().matches('+').count(), 12);
+}
+
+#[test]
 fn subs_is_simultaneous() {
     let mut p = Pool::new();
     let [x, y, ..] = syms(&mut p);
