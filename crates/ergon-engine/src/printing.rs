@@ -44,7 +44,7 @@ const TREE_LIMIT: u64 = 50_000;
 const NAMED_MIN: u64 = 12;
 
 /// Names for the shared subexpressions of the equations when written out whole they would
-/// be too long to read (or to hold: the DDTS table's tree has billions of nodes).
+/// be too long to read (the DDTS table's took 167 MB).
 fn shared_names(c: &Compiled, eq: &ergon_mech::Equations) -> SharedNames {
     let pool = &c.model.pool;
     let mut roots: Vec<ExprId> = eq.mass.iter().flatten().copied().collect();

@@ -144,8 +144,8 @@ fn shared_subexpressions_print_once_and_mean_the_same() {
     assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} against {b}");
 }
 
-/// The DDTS table's equations, whose tree has billions of nodes, print in a few hundred
-/// kilobytes (before, the expansion for printing ran the machine out of memory).
+/// The DDTS table's equations, 167 MB written out whole, print in a few hundred kilobytes
+/// (before, the expansion for printing ran the machine out of memory).
 #[test]
 fn the_ddts_equations_print_with_their_shared_subexpressions_named() {
     let text = derive_text("ddts/active_table.erg");

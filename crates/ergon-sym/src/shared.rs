@@ -2,8 +2,8 @@
 //! would print as megabytes prints each shared piece once.
 //!
 //! A printed expression is a tree: a subexpression used twice is written twice, and a DAG of
-//! a few thousand nodes (the mass matrix of the DDTS table) can unfold into a tree of
-//! billions. [`Pool::shared_names`] picks the subexpressions worth a name: used more than
+//! a few thousand nodes (the equations of the DDTS table) unfolds into a tree that prints as
+//! 167 MB. [`Pool::shared_names`] picks the subexpressions worth a name: used more than
 //! once, and larger than a few nodes as they would print with the names chosen below them.
 
 use rustc_hash::{FxHashMap, FxHashSet};
