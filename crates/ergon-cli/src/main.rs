@@ -39,6 +39,10 @@ enum Command {
         /// Print LaTeX instead of plain text.
         #[arg(long)]
         latex: bool,
+        /// Set a parameter before deriving: --set n=30. A size or a `const` changes the
+        /// equations; other parameters stay symbols in them (their names are still checked).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
     },
     /// Simulate a model or card deck and print the time history.
     Run(RunArgs),
@@ -127,7 +131,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check { model } => check(&model),
-        Command::Derive { model, latex } => derive(&model, latex),
+        Command::Derive { model, latex, set } => derive(&model, latex, &set),
         Command::Run(args) => run::run(&args),
         Command::Convert { deck, output } => convert(&deck, output.as_deref()),
         Command::Emit(args) => emit::emit(&args),
@@ -179,8 +183,17 @@ fn check(path: &Path) -> Result<(), Exit> {
     ))
 }
 
-fn derive(path: &Path, latex: bool) -> Result<(), Exit> {
-    let (_, mut compiled) = input::compile(path, Backend::Interpreter, &[])?;
+fn derive(path: &Path, latex: bool, set: &[String]) -> Result<(), Exit> {
+    let overrides = set
+        .iter()
+        .map(|v| run::parse_set(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (input, mut compiled) = input::compile(path, Backend::Interpreter, &overrides)?;
+    // A misspelt name is an error here too, though a value that is not structural leaves
+    // the symbolic equations as they are.
+    if let Err(e) = compiled.model.values(&overrides) {
+        return Err(input.engine_error(&ergon_engine::EngineError::Values(e)));
+    }
     let text = if latex {
         ergon_engine::equations_latex(&mut compiled)
     } else {

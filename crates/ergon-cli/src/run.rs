@@ -25,7 +25,8 @@ pub fn run_options(s: &SolverArgs) -> Result<RunOptions, Exit> {
     })
 }
 
-fn parse_set(s: &str) -> Result<(String, f64), Exit> {
+/// `NAME=VALUE` of `--set`.
+pub(crate) fn parse_set(s: &str) -> Result<(String, f64), Exit> {
     let Some((name, value)) = s.split_once('=') else {
         report_error(&format!("--set `{s}`: expected NAME=VALUE"));
         return Err(Exit(1));

@@ -300,3 +300,14 @@ fn emit_says_at_once_what_a_model_needs_that_generated_programs_lack() {
     assert!(err.contains("generated programs do not support"), "{err}");
     assert!(o.stdout.is_empty());
 }
+
+#[test]
+fn derive_takes_set_for_a_size_and_checks_the_names() {
+    let o = ergon(&["derive", "models/nlink.erg", "--set", "n=3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("q = (q[1], q[2], q[3])"), "{text}");
+    let o = ergon(&["derive", "models/nlink.erg", "--set", "nn=3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("`nn`"), "{}", stderr(&o));
+}
