@@ -68,20 +68,16 @@ fn parse_args() -> Result<Args, String> {
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
-        if flag == "--no-reference" {
-            a.reference = false;
-            continue;
-        }
-        if flag == "--whole" {
-            a.whole = true;
-            continue;
-        }
-        if flag == "--simulate-only" {
-            a.simulate_only = true;
-            continue;
-        }
-        if flag == "--derive-only" {
-            a.derive_only = true;
+        let switch = match flag.as_str() {
+            "--no-reference" => Some(&mut a.reference),
+            "--whole" => Some(&mut a.whole),
+            "--simulate-only" => Some(&mut a.simulate_only),
+            "--derive-only" => Some(&mut a.derive_only),
+            _ => None,
+        };
+        if let Some(on) = switch {
+            // `--no-reference` turns its switch off; the others turn theirs on.
+            *on = flag != "--no-reference";
             continue;
         }
         let value = it.next().ok_or_else(|| format!("`{flag}` needs a value"))?;
