@@ -40,5 +40,5 @@ pub use layout::{
     Role, MAX_FRAME_CURVES,
 };
 pub use layout_parse::parse_layout;
-pub use params::{parse_params, ParamFile, SIM_SETTINGS};
+pub use params::{parse_params, ParamFile, Place, SIM_SETTINGS};
 pub use reader::{read_cards, CaseList, DataSet, FieldValue};

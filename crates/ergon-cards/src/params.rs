@@ -9,8 +9,28 @@ use crate::ParamsError;
 pub struct ParamFile {
     /// Overrides in file order (`("KG[1]", 40.0)`); a later line wins over an earlier one.
     pub overrides: Vec<(String, f64)>,
+    /// Where each override was written, index for index with `overrides` (the value's
+    /// place; for an array, each value's own).
+    pub override_places: Vec<Place>,
     /// `sim` settings in file order: `("stop", 2.0)`. The names are `start`, `stop`, `print`.
     pub sim: Vec<(String, f64)>,
+    /// Where each `sim` setting's value was written, index for index with `sim`.
+    pub sim_places: Vec<Place>,
+    /// The arrays given element by element (`KG = 40, 40, 40`): the name, how many values
+    /// and the place of the values, so that the caller can check the count against the
+    /// model's family (this file does not know the model).
+    pub arrays: Vec<(String, usize, Place)>,
+}
+
+/// A place in a parameter file: 1-based line and column (in characters) and a length.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Place {
+    /// Line, from 1.
+    pub line: usize,
+    /// Column of the first character, from 1.
+    pub column: usize,
+    /// Characters covered (at least 1).
+    pub length: usize,
 }
 
 /// The `sim` settings a parameter file may give.
@@ -41,11 +61,19 @@ pub fn parse_params(text: &str) -> Result<ParamFile, ParamsError> {
             // Byte offset of `sub`, a slice of `raw`.
             (sub.as_ptr() as usize).saturating_sub(raw.as_ptr() as usize)
         };
-        let bad = |sub: &str, why: String| ParamsError {
+        let place = |sub: &str| Place {
             line: line_no,
             column: column(raw, at(sub)),
             length: sub.chars().count().max(1),
-            why,
+        };
+        let bad = |sub: &str, why: String| {
+            let p = place(sub);
+            ParamsError {
+                line: p.line,
+                column: p.column,
+                length: p.length,
+                why,
+            }
         };
         let trimmed = body.trim_start();
         if let Some(rest) = trimmed.strip_prefix("sim ") {
@@ -64,6 +92,8 @@ pub fn parse_params(text: &str) -> Result<ParamFile, ParamsError> {
                 let v = value.trim();
                 out.sim
                     .push((name.to_string(), number(v).map_err(|w| bad(v, w))?));
+                out.sim_places
+                    .push(place(if v.is_empty() { item_t } else { v }));
             }
             continue;
         }
@@ -95,14 +125,14 @@ pub fn parse_params(text: &str) -> Result<ParamFile, ParamsError> {
                 format!("`{name}` is not a parameter name"),
             ));
         }
-        let values: Vec<&str> = rhs.split(',').map(str::trim).collect();
-        let mut nums = Vec::with_capacity(values.len());
-        for (k, v) in values.iter().enumerate() {
-            // Find the k-th value's text inside rhs for the column.
-            let piece = rhs.split(',').nth(k).unwrap_or(rhs);
-            let piece = piece.trim();
-            let piece = if piece.is_empty() { rhs } else { piece };
-            nums.push(number(v).map_err(|w| bad(piece, w))?);
+        let mut nums = Vec::new();
+        let mut places = Vec::new();
+        for piece in rhs.split(',') {
+            let v = piece.trim();
+            // The value's own text for the column, or the whole right side when it is empty.
+            let shown = if v.is_empty() { rhs } else { v };
+            nums.push(number(v).map_err(|w| bad(shown, w))?);
+            places.push(place(shown));
         }
         match (index, nums.len()) {
             (Some(k), 1) => out.overrides.push((format!("{base}[{k}]"), nums[0])),
@@ -113,12 +143,16 @@ pub fn parse_params(text: &str) -> Result<ParamFile, ParamsError> {
                 ))
             }
             (None, 1) => out.overrides.push((base.to_string(), nums[0])),
-            (None, _) => out.overrides.extend(
-                nums.iter()
-                    .enumerate()
-                    .map(|(k, &v)| (format!("{base}[{}]", k + 1), v)),
-            ),
+            (None, n) => {
+                out.arrays.push((base.to_string(), n, place(rhs.trim())));
+                out.overrides.extend(
+                    nums.iter()
+                        .enumerate()
+                        .map(|(k, &v)| (format!("{base}[{}]", k + 1), v)),
+                );
+            }
         }
+        out.override_places.extend(places);
     }
     Ok(out)
 }
@@ -129,7 +163,8 @@ fn number(v: &str) -> Result<f64, String> {
     }
     match v.parse::<f64>() {
         Ok(x) if x.is_finite() => Ok(x),
-        _ => Err(format!("`{v}` is not a number")),
+        Ok(_) => Err(format!("`{v}` is not a finite number")),
+        Err(_) => Err(format!("`{v}` is not a number")),
     }
 }
 
@@ -157,6 +192,34 @@ mod tests {
             p.sim,
             vec![("start".to_string(), 0.0), ("stop".to_string(), 2.5)]
         );
+        assert_eq!(p.override_places.len(), p.overrides.len());
+        let at = |i: usize| (p.override_places[i].line, p.override_places[i].column);
+        assert_eq!(
+            [at(0), at(1), at(3), at(4)],
+            [(2, 6), (3, 6), (3, 13), (4, 9)]
+        );
+        assert_eq!(
+            p.arrays,
+            vec![(
+                "KG".to_string(),
+                3,
+                Place {
+                    line: 3,
+                    column: 6,
+                    length: 9
+                }
+            )]
+        );
+        let stop = p.sim_places[1];
+        assert_eq!((stop.line, stop.column, stop.length), (5, 23, 3));
+    }
+
+    #[test]
+    fn values_that_are_not_finite_are_refused() {
+        let e = parse_params("m = nan\n").unwrap_err().to_string();
+        assert_eq!(e, "line 1, column 5: `nan` is not a finite number");
+        let e = parse_params("sim stop = inf\n").unwrap_err().to_string();
+        assert_eq!(e, "line 1, column 12: `inf` is not a finite number");
     }
 
     #[test]

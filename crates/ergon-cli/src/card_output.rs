@@ -73,15 +73,18 @@ pub fn describe(case: &Case, swept: &[String]) -> String {
 
 /// The printed listing of every case, group by group, in blocks of eight columns (a line
 /// printer's width), in case order.
-pub fn print_listings(layout: &Layout, listings: BTreeMap<usize, Table>, cols: &[(u32, Col)]) {
+pub fn print_listings(
+    out: &mut dyn Write,
+    layout: &Layout,
+    listings: BTreeMap<usize, Table>,
+    cols: &[(u32, Col)],
+) -> std::io::Result<()> {
     let format = NumberFormat::FortranE {
         width: 12,
         decimals: 5,
     };
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
     for (_, table) in listings {
-        let _ = writeln!(out, "{}", table.title);
+        writeln!(out, "{}", table.title)?;
         // Split the columns by group, then into blocks.
         let mut groups: Vec<(u32, Vec<usize>)> = Vec::new();
         for (i, name) in table.columns.iter().enumerate().skip(1) {
@@ -96,7 +99,7 @@ pub fn print_listings(layout: &Layout, listings: BTreeMap<usize, Table>, cols: &
         }
         for (g, idx) in groups {
             if let Some(spec) = layout.groups.iter().find(|s| s.number == g) {
-                let _ = writeln!(out, "GROUP {g}: {}", spec.title);
+                writeln!(out, "GROUP {g}: {}", spec.title)?;
             }
             for block in idx.chunks(8) {
                 let mut t = Table::new(
@@ -110,12 +113,12 @@ pub fn print_listings(layout: &Layout, listings: BTreeMap<usize, Table>, cols: &
                         .collect();
                     t.push(&row);
                 }
-                let _ = ergon_output::write_listing(&mut out, &t, &format);
-                let _ = writeln!(out);
+                ergon_output::write_listing(out, &t, &format)?;
+                writeln!(out)?;
             }
         }
     }
-    let _ = out.flush();
+    Ok(())
 }
 
 /// One plot group of a case: one panel per frame (three curves at most), stacked, at the

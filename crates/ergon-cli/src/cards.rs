@@ -21,7 +21,7 @@ use ergon_sweep::{Case, Omega, ResponseRequest, Status, SweepError, SweepSpec};
 
 use crate::card_output::{describe, plot_group, print_listings, Col, Pick};
 use crate::input;
-use crate::params::{read_text, render_at, set_sim};
+use crate::params::{read_text, render_at, set_sim, Given, Origin};
 use crate::progress::{progress, say};
 use crate::run::run_options;
 use crate::sweep::print_response;
@@ -88,13 +88,22 @@ fn layout_path(args: &RunArgs) -> PathBuf {
 /// `ergon run MODEL --cards FILE`.
 pub fn run_cards(args: &RunArgs, cards: &Path) -> Result<(), Exit> {
     let mut base = run_options(&args.solver)?;
-    let set_flags = std::mem::take(&mut base.overrides);
+    base.overrides.clear();
     let params = crate::params::load(args.params.as_deref())?;
     let lpath = layout_path(args);
+    let mut inputs = vec![
+        ("the model", args.model.as_path()),
+        ("the card file", cards),
+        ("the layout", lpath.as_path()),
+    ];
+    if let Some(p) = &args.params {
+        inputs.push(("the parameter file", p.as_path()));
+    }
+    crate::outputs::guard(&inputs, &[("-o", args.output.as_deref())])?;
     let ltext = read_text(&lpath)?;
     let layout = ergon_cards::parse_layout(&ltext).map_err(|e| {
         render_at(&lpath, &ltext, e.line, None, &e.why, "in this line", None);
-        Exit(1)
+        Exit::INVALID
     })?;
     let ctext = read_text(cards)?;
     let sets = ergon_cards::read_cards(&layout, &ctext).map_err(|e| {
@@ -111,7 +120,7 @@ pub fn run_cards(args: &RunArgs, cards: &Path) -> Result<(), Exit> {
             &label,
             e.help.clone(),
         );
-        Exit(1)
+        Exit::INVALID
     })?;
     let dir = args.output.clone().unwrap_or_else(|| {
         PathBuf::from(format!(
@@ -138,12 +147,14 @@ pub fn run_cards(args: &RunArgs, cards: &Path) -> Result<(), Exit> {
             layout_path: &lpath,
             set,
             params: params.as_ref(),
-            set_flags: &set_flags,
             base: &base,
             dir: &sub,
             many: sets.len() > 1,
         };
         code = code.max(ctx.run()?);
+        if crate::interrupt::pressed() {
+            break;
+        }
     }
     if code != 0 {
         return Err(Exit(code));
@@ -158,7 +169,6 @@ struct SetRun<'a> {
     layout_path: &'a Path,
     set: &'a DataSet,
     params: Option<&'a ParamFile>,
-    set_flags: &'a [(String, f64)],
     base: &'a RunOptions,
     dir: &'a Path,
     many: bool,
@@ -186,7 +196,7 @@ struct Prepared<'a> {
 impl SetRun<'_> {
     fn sweep_error(&self, e: &SweepError) -> Exit {
         report_error(&e.to_string());
-        Exit(1)
+        Exit::INVALID
     }
 
     /// Check that every parameter a card sets is a parameter of the model, naming the
@@ -230,7 +240,7 @@ impl SetRun<'_> {
                 "maps a card value to it",
                 hint,
             );
-            return Err(Exit(1));
+            return Err(Exit::INVALID);
         }
         Ok(())
     }
@@ -240,15 +250,29 @@ impl SetRun<'_> {
     fn prepare(&self) -> Result<Prepared<'_>, Exit> {
         let set = self.set;
         // Later overrides win: the parameter file, then the cards, then --set.
-        let mut overrides: Vec<(String, f64)> =
-            self.params.map(|p| p.overrides.clone()).unwrap_or_default();
-        overrides.extend(set.params.iter().cloned());
-        overrides.extend(self.set_flags.iter().cloned());
+        let mut given = Given::default();
+        if let (Some(file), Some(path)) = (self.params, self.args.params.as_deref()) {
+            given.add_file(path, file)?;
+        }
+        let origin = Origin::Other(format!(
+            "{}: data set {}",
+            self.args
+                .cards
+                .as_deref()
+                .unwrap_or(Path::new(""))
+                .display(),
+            set.number
+        ));
+        given.add_overrides(&set.params, &origin)?;
+        let flags = Given::from_flags(&self.args.solver.set, &self.args.times, None)?;
+        given.overrides.extend(flags.overrides);
+        given.origins.extend(flags.origins);
         let opts = RunOptions {
-            overrides,
+            overrides: given.overrides.clone(),
             ..self.base.clone()
         };
-        let (input, loaded) = input::load(&self.args.model, &opts.overrides)?;
+        let (mut input, loaded) = input::load(&self.args.model, &opts.overrides)?;
+        input.origins = given.origins.clone();
         let mut model = loaded.model;
         self.check_targets(&model)?;
 
@@ -256,16 +280,16 @@ impl SetRun<'_> {
         // intervals, the other picked from them.
         let fail = |e: String| {
             report_error(&e);
-            Exit(1)
+            Exit::INVALID
         };
-        for (name, v) in self.params.map(|p| p.sim.as_slice()).unwrap_or_default() {
-            set_sim(&mut model, name, *v).map_err(fail)?;
+        given.apply(&mut model, &self.args.model)?;
+        // The cards' times, unless a flag gives them.
+        let t = &self.args.times;
+        if let (Some(v), None) = (set.start, t.start) {
+            set_sim(&mut model, "start", v).map_err(|m| origin.report(&m, "start"))?;
         }
-        if let Some(v) = set.start {
-            set_sim(&mut model, "start", v).map_err(fail)?;
-        }
-        if let Some(v) = set.stop {
-            set_sim(&mut model, "stop", v).map_err(fail)?;
+        if let (Some(v), None) = (set.stop, t.stop) {
+            set_sim(&mut model, "stop", v).map_err(|m| origin.report(&m, "stop"))?;
         }
         let model_sim = model.sim_values(
             &model
@@ -275,7 +299,10 @@ impl SetRun<'_> {
         );
         let model_print = model_sim.as_ref().map(|s| s.print).unwrap_or(0.01);
         let t0 = model_sim.as_ref().map(|s| s.start).unwrap_or(0.0);
-        let print_iv = set.print.filter(|&x| x > 0.0).unwrap_or(model_print);
+        let print_iv = t
+            .print
+            .or(set.print.filter(|&x| x > 0.0))
+            .unwrap_or(model_print);
         let plot_iv = set.plot.filter(|&x| x > 0.0).unwrap_or(print_iv);
         let base_iv = print_iv.min(plot_iv);
         set_sim(&mut model, "print", base_iv).map_err(fail)?;
@@ -316,7 +343,7 @@ impl SetRun<'_> {
                         ));
                         let color = std::io::stderr().is_terminal();
                         eprint!("{}", ergon_syntax::render(&diags, &c.expr, &c.name, color));
-                        return Err(Exit(1));
+                        return Err(Exit::INVALID);
                     }
                 }
             }
@@ -370,7 +397,7 @@ impl SetRun<'_> {
                         "{}: `response` line: {e}",
                         self.layout_path.display()
                     ));
-                    return Err(Exit(1));
+                    return Err(Exit::INVALID);
                 }
             },
             None => None,
@@ -385,6 +412,8 @@ impl SetRun<'_> {
         if let Err(e) = compiled.model.values(&opts.overrides) {
             return Err(input.engine_error(&ergon_engine::EngineError::Values(e)));
         }
+        let mut compiled = compiled;
+        compiled.set_interrupt(crate::interrupt::install());
         Ok(Prepared {
             input,
             compiled,
@@ -468,14 +497,23 @@ impl SetRun<'_> {
             let (rows, ended_early, failure) = match &report.run {
                 Some(run) => (
                     run.rows.as_slice(),
-                    run.failure.is_some() || run.stopped.is_some(),
+                    run.failure.is_some() || run.stopped.is_some() || run.interrupted.is_some(),
                     run.failure.as_ref().map(|f| (f.t, f.kind)),
                 ),
                 None => (&[][..], true, None),
             };
             let case_title = format!("{title}: {who}");
             let printed = print_pick.table(&case_title, &names, rows, t0, base_iv, ended_early);
-            let incomplete = (report.status == Status::Failed).then_some(report.message.as_str());
+            let cut = report
+                .run
+                .as_ref()
+                .and_then(|r| r.interrupted)
+                .map(|t| format!("interrupted at t = {t}"));
+            let incomplete = match (&cut, report.status) {
+                (_, Status::Failed) => Some(report.message.as_str()),
+                (Some(r), _) => Some(r.as_str()),
+                _ => None,
+            };
             if let Err(e) = ergon_sweep::write_case_csv(&self.dir.join(&file), &printed, incomplete)
             {
                 errors.push(format!("cannot write `{file}`: {e}"));
@@ -556,14 +594,14 @@ impl SetRun<'_> {
             }
         }
 
-        if !self.args.quiet {
-            print_listings(
-                self.layout,
-                listings.into_inner().unwrap_or_else(|p| p.into_inner()),
-                &cols,
-            );
-        }
         let mut code = 0u8;
+        if !self.args.quiet {
+            let listings = listings.into_inner().unwrap_or_else(|p| p.into_inner());
+            if crate::with_stdout(|out| print_listings(out, self.layout, listings, &cols)).is_err()
+            {
+                code = 1;
+            }
+        }
         for e in write_errors.into_inner().unwrap_or_else(|p| p.into_inner()) {
             report_error(&e);
             code = 1;
@@ -603,8 +641,8 @@ impl SetRun<'_> {
                     code = 1;
                 }
             }
-            if !self.args.quiet {
-                print_response(&reports);
+            if !self.args.quiet && print_response(&reports).is_err() {
+                code = 1;
             }
         }
         let count = |s: Status| reports.iter().filter(|r| r.status == s).count();
@@ -631,6 +669,10 @@ impl SetRun<'_> {
         eprintln!("{line}");
         if !bad.is_empty() {
             code = code.max(2);
+        }
+        if crate::interrupt::pressed() {
+            report_error("interrupted: the cases cut short are marked incomplete");
+            code = Exit::INTERRUPTED.0;
         }
         Ok(code)
     }

@@ -7,8 +7,9 @@ use ergon_emit::{EmitOptions, Lang};
 use ergon_engine::Backend;
 
 use crate::input;
+use crate::params::Given;
 use crate::run::{number_format, run_options};
-use crate::{report_error, Exit, SolverArgs};
+use crate::{report_error, Exit, SolverArgs, TimeArgs};
 
 #[derive(Args)]
 pub struct EmitArgs {
@@ -22,6 +23,8 @@ pub struct EmitArgs {
     output: Option<PathBuf>,
     #[command(flatten)]
     solver: SolverArgs,
+    #[command(flatten)]
+    times: TimeArgs,
     /// Number format of the printed table, printf style (for example %12.6e).
     #[arg(long)]
     format: Option<String>,
@@ -33,10 +36,15 @@ pub fn emit(args: &EmitArgs) -> Result<(), Exit> {
             "--lang `{}`: use fortran, c, rust or python",
             args.lang
         ));
-        return Err(Exit(1));
+        return Err(Exit::INVALID);
     };
+    crate::outputs::guard(
+        &[("the model", args.model.as_path())],
+        &[("-o", args.output.as_deref())],
+    )?;
     let run = run_options(&args.solver)?;
-    let (input, mut compiled) = input::compile(&args.model, Backend::Interpreter, &run.overrides)?;
+    let given = Given::from_flags(&args.solver.set, &args.times, None)?;
+    let (input, mut compiled) = crate::params::compile(&args.model, Backend::Interpreter, &given)?;
     let format = number_format(args.format.as_deref(), &input)?;
     let mut opts = EmitOptions {
         lang,
@@ -46,9 +54,23 @@ pub fn emit(args: &EmitArgs) -> Result<(), Exit> {
         equations: None,
         column_names: deck_columns(&input),
     };
-    let refused = |e: ergon_emit::EmitError| {
-        report_error(&e.to_string());
-        Exit(1)
+    // The engine's errors (settings, init, values) are located as `ergon run` locates them.
+    let refused = |e: ergon_emit::EmitError| match e {
+        ergon_emit::EmitError::Engine(e) => input.engine_error(&e),
+        ergon_emit::EmitError::UnsupportedModel {
+            span: Some(span), ..
+        } => {
+            input.render(&[ergon_syntax::Diagnostic::error(
+                e.to_string(),
+                span,
+                "not supported by generated programs",
+            )]);
+            Exit::INVALID
+        }
+        e => {
+            report_error(&e.to_string());
+            Exit::INVALID
+        }
     };
     // A model the generated programs cannot run is told so before its equations are printed
     // for the program's listing.
@@ -56,10 +78,7 @@ pub fn emit(args: &EmitArgs) -> Result<(), Exit> {
     opts.equations = Some(ergon_engine::equations_text(&mut compiled));
     let program = ergon_emit::emit(&compiled, &opts).map_err(refused)?;
     match &args.output {
-        Some(out) => std::fs::write(out, program).map_err(|e| {
-            report_error(&format!("cannot write `{}`: {e}", out.display()));
-            Exit(1)
-        }),
+        Some(out) => crate::outputs::write_file(out, program.as_bytes()),
         None => crate::write_stdout(&program),
     }
 }

@@ -6,8 +6,10 @@ use std::path::{Path, PathBuf};
 
 use ergon_deck::Deck;
 use ergon_engine::{Backend, Compiled, EngineError, Loaded};
-use ergon_syntax::Diagnostic;
+use ergon_model::ValuesError;
+use ergon_syntax::{Diagnostic, Span};
 
+use crate::params::Origin;
 use crate::{report_error, Exit};
 
 /// An input file, read and recognised.
@@ -18,6 +20,9 @@ pub struct Input {
     pub text: String,
     /// The deck, when the input is a card deck.
     pub deck: Option<Deck>,
+    /// Where each override of the run came from (a flag, a parameter file's line), index for
+    /// index with the overrides given to the engine, so that an error about one names it.
+    pub origins: Vec<Origin>,
 }
 
 impl Input {
@@ -47,15 +52,98 @@ impl Input {
     /// Report an engine error, with its span when it has one. An initialization that does
     /// not converge is a failed simulation (exit 2): the model itself is valid.
     pub fn engine_error(&self, e: &EngineError) -> Exit {
+        if let Some(exit) = self.override_error(e) {
+            return exit;
+        }
         match e.to_diagnostic() {
             Some(d) => self.render(&[d]),
             None => report_error(&e.to_string()),
         }
         match e {
-            EngineError::Init { .. } => Exit(2),
-            _ => Exit(1),
+            EngineError::Init { .. } => Exit::FAILED,
+            _ => Exit::INVALID,
         }
     }
+
+    /// An error about one override, reported where the override was written, when that is
+    /// not a `--set` flag (whose own wording the engine's message already has).
+    fn override_error(&self, e: &EngineError) -> Option<Exit> {
+        let EngineError::Values(v) = e else {
+            return None;
+        };
+        let model = self.path.display();
+        let (index, message) = match v {
+            ValuesError::UnknownOverride { name, index, hint } => (
+                *index,
+                format!(
+                    "the model `{model}` has no parameter, coordinate or state `{name}`{}",
+                    hint.as_ref()
+                        .map(|h| format!("; did you mean `{h}`?"))
+                        .unwrap_or_default()
+                ),
+            ),
+            ValuesError::Structural {
+                name,
+                index,
+                was,
+                ..
+            } => (
+                *index,
+                format!("`{name}` is fixed when the model `{model}` is elaborated (a size or a `const`; it was {was} when the model was built)"),
+            ),
+            ValuesError::BadOverride { index, message, .. } => (*index, message.clone()),
+            _ => return None,
+        };
+        match (self.origins.get(index)?, v) {
+            (Origin::Flag(flag), ValuesError::UnknownOverride { name, .. })
+                if ergon_cards::SIM_SETTINGS.contains(&name.as_str()) =>
+            {
+                let value = flag.split_once('=').map_or("", |(_, v)| v);
+                report_error(&format!(
+                    "{flag}: `{name}` is a run setting, not a parameter of the model `{model}`: use --{name} {value}"
+                ));
+                Some(Exit::INVALID)
+            }
+            (Origin::Flag(_), _) => None,
+            (origin, _) => Some(origin.report(&message, "this name")),
+        }
+    }
+}
+
+/// Read a text file, or report why not: a file that is not UTF-8 is reported at the line
+/// and column of its first bad byte.
+pub fn read_text(path: &Path) -> Result<String, Exit> {
+    let bytes = std::fs::read(path).map_err(|e| {
+        report_error(&format!("cannot read `{}`: {e}", path.display()));
+        Exit::INVALID
+    })?;
+    String::from_utf8(bytes).map_err(|e| {
+        not_utf8(path, e.as_bytes(), e.utf8_error().valid_up_to());
+        Exit::INVALID
+    })
+}
+
+/// Report the bad byte at `at` of a file that is not UTF-8, at its line and column.
+fn not_utf8(path: &Path, bytes: &[u8], at: usize) {
+    // Up to the bad byte the text is valid, so offsets there are the same in the lossy copy,
+    // where the bad byte is one replacement character (three bytes).
+    let text = String::from_utf8_lossy(bytes);
+    let span = Span {
+        start: at as u32,
+        end: (at + char::REPLACEMENT_CHARACTER.len_utf8()) as u32,
+    };
+    let byte = bytes.get(at).copied().unwrap_or(0);
+    let mut d = Diagnostic::error(
+        format!("`{}` is not UTF-8 text", path.display()),
+        span,
+        format!("byte 0x{byte:02X} (offset {at})"),
+    );
+    d.help = Some("model, layout, card and parameter files are text in UTF-8 (or ASCII)".into());
+    let color = std::io::stderr().is_terminal();
+    eprint!(
+        "{}",
+        ergon_syntax::render(&[d], &text, &path.display().to_string(), color)
+    );
 }
 
 fn is_deck(path: &Path, text: &str) -> bool {
@@ -69,7 +157,7 @@ fn is_deck(path: &Path, text: &str) -> bool {
 pub fn load(path: &Path, overrides: &[(String, f64)]) -> Result<(Input, Loaded), Exit> {
     let bytes = std::fs::read(path).map_err(|e| {
         report_error(&format!("cannot read `{}`: {e}", path.display()));
-        Exit(1)
+        Exit::INVALID
     })?;
     let deck_by_name = path
         .extension()
@@ -83,29 +171,27 @@ pub fn load(path: &Path, overrides: &[(String, f64)]) -> Result<(Input, Loaded),
                 path: path.to_path_buf(),
                 text: String::from_utf8_lossy(e.as_bytes()).into_owned(),
                 deck: None,
+                origins: Vec::new(),
             };
             input.render(&result.diagnostics);
-            return Err(Exit(1));
+            return Err(Exit::INVALID);
         }
         Err(e) => {
-            report_error(&format!(
-                "`{}` is not a text file (invalid UTF-8 at byte {})",
-                path.display(),
-                e.utf8_error().valid_up_to()
-            ));
-            return Err(Exit(1));
+            not_utf8(path, e.as_bytes(), e.utf8_error().valid_up_to());
+            return Err(Exit::INVALID);
         }
     };
     let mut input = Input {
         path: path.to_path_buf(),
         text,
         deck: None,
+        origins: Vec::new(),
     };
     let loaded = if is_deck(path, &input.text) {
         let result = ergon_deck::parse_deck(&input.text);
         input.render(&result.diagnostics);
         let Some(deck) = result.deck else {
-            return Err(Exit(1));
+            return Err(Exit::INVALID);
         };
         let loaded = ergon_engine::load_module_with(&deck.module, &input.text, overrides);
         input.deck = Some(deck);
@@ -120,18 +206,14 @@ pub fn load(path: &Path, overrides: &[(String, f64)]) -> Result<(Input, Loaded),
         }
         Err(diags) => {
             input.render(&diags);
-            Err(Exit(1))
+            Err(Exit::INVALID)
         }
     }
 }
 
-/// Load and compile `path`, with `--set` overrides of structural parameters applied.
-pub fn compile(
-    path: &Path,
-    backend: Backend,
-    overrides: &[(String, f64)],
-) -> Result<(Input, Compiled), Exit> {
-    let (input, loaded) = load(path, overrides)?;
+/// Load and compile `path` as it is (`ergon check`).
+pub fn compile(path: &Path, backend: Backend) -> Result<(Input, Compiled), Exit> {
+    let (input, loaded) = load(path, &[])?;
     let compiled =
         ergon_engine::compile(loaded.model, backend).map_err(|e| input.engine_error(&e))?;
     Ok((input, compiled))

@@ -6,24 +6,32 @@ use clap::Args;
 use ergon_engine::{Backend, Linearization};
 use ergon_output::NumberFormat;
 
-use crate::input;
+use crate::params::Given;
 use crate::run::run_options;
-use crate::{Exit, SolverArgs};
+use crate::{Exit, SolverArgs, TimeArgs};
 
 #[derive(Args)]
 pub struct LinearizeArgs {
     /// The model file (.erg) or 1973 card deck (.deck).
     model: PathBuf,
     /// Linearize about the state the run reaches at this time (default: the initial point).
-    #[arg(long, value_name = "TIME")]
+    #[arg(long, value_name = "TIME", allow_negative_numbers = true)]
     at: Option<f64>,
     #[command(flatten)]
     solver: SolverArgs,
 }
 
 pub fn linearize(args: &LinearizeArgs) -> Result<(), Exit> {
-    let opts = run_options(&args.solver)?;
-    let (input, mut compiled) = input::compile(&args.model, Backend::Jit, &opts.overrides)?;
+    let mut opts = run_options(&args.solver)?;
+    let given = Given::from_flags(&args.solver.set, &TimeArgs::default(), None)?;
+    opts.overrides = given.overrides.clone();
+    if let Some(at) = args.at {
+        ergon_model::check_setting("stop", at).map_err(|m| {
+            crate::report_error(&format!("--at {at}: {}", m.replace("`stop`", "the time")));
+            Exit::INVALID
+        })?;
+    }
+    let (input, mut compiled) = crate::params::compile(&args.model, Backend::Jit, &given)?;
     let title = input.title(&compiled);
     let lin = compiled
         .linearize(&opts, args.at)

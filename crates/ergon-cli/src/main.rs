@@ -1,12 +1,14 @@
 //! `ergon`: the command-line tool. A thin layer over the libraries: it parses flags, reads
-//! files, renders diagnostics, prints tables and picks exit codes (0 success, 1 invalid model
-//! or input, 2 failed simulation). Everything else lives in the library crates.
+//! files, renders diagnostics, prints tables and picks exit codes ([`EXIT_STATUS`]).
+//! Everything else lives in the library crates.
 
 mod card_output;
 mod cards;
 mod emit;
 mod input;
+mod interrupt;
 mod linearize;
+mod outputs;
 mod params;
 mod progress;
 mod run;
@@ -18,8 +20,19 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 use ergon_engine::{Backend, RunOptions};
 
+/// The exit statuses, as `--help` shows them.
+pub const EXIT_STATUS: &str = "\
+Exit status:
+  0    success
+  1    invalid input: the model, deck, cards, parameter file or command line (the message
+       says where), or an output that could not be written
+  2    a failed simulation (the rows computed so far are kept; a CSV ends with a
+       `# incomplete:` line)
+  130  interrupted (Ctrl-C): the rows computed so far are kept, marked
+       `# incomplete: interrupted at t = ...`; a second Ctrl-C ends at once";
+
 #[derive(Parser)]
-#[command(name = "ergon", version, about = "Simulate dynamic systems from energy statements", long_about = None)]
+#[command(name = "ergon", version, about = "Simulate dynamic systems from energy statements", long_about = None, after_help = EXIT_STATUS)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -45,6 +58,7 @@ enum Command {
         set: Vec<String>,
     },
     /// Simulate a model or card deck and print the time history.
+    #[command(after_help = EXIT_STATUS)]
     Run(RunArgs),
     /// Convert a 1973 card deck into an equivalent model file.
     Convert {
@@ -61,6 +75,7 @@ enum Command {
     Linearize(linearize::LinearizeArgs),
     /// Run the model once per combination of swept values, in parallel: one CSV per case,
     /// summary.csv, and optionally the frequency response with a Bode plot.
+    #[command(after_help = EXIT_STATUS)]
     Sweep(sweep::SweepArgs),
 }
 
@@ -72,20 +87,49 @@ struct SolverArgs {
     #[arg(long)]
     method: Option<String>,
     /// Relative error tolerance.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rtol: Option<f64>,
     /// Absolute error tolerance.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     atol: Option<f64>,
     /// Error measure: mixed (atol + rtol*|y|, the default), rel or abs (the 1973 decks' REL, ABS).
     #[arg(long, value_name = "MEASURE")]
     error: Option<String>,
     /// Largest ratio of print interval to integration step (the decks' NMAX).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     nmax: Option<f64>,
     /// Override a parameter or an initial value: --set k=2.5 --set "q'=0.1".
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
+}
+
+/// The run's times, over the model's `sim` statement and a parameter file (shared by `run`,
+/// `sweep` and `emit`).
+#[derive(Args, Default)]
+struct TimeArgs {
+    /// Start time (the model's `sim start`).
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    start: Option<f64>,
+    /// Stop time (the model's `sim stop`).
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    stop: Option<f64>,
+    /// Print interval (the model's `sim print`).
+    #[arg(long, value_name = "DT", allow_negative_numbers = true)]
+    print: Option<f64>,
+}
+
+impl TimeArgs {
+    /// The times given, as (setting, value, flag).
+    fn given(&self) -> Vec<(&'static str, f64)> {
+        [
+            ("start", self.start),
+            ("stop", self.stop),
+            ("print", self.print),
+        ]
+        .into_iter()
+        .filter_map(|(n, v)| v.map(|v| (n, v)))
+        .collect()
+    }
 }
 
 #[derive(Args)]
@@ -100,6 +144,8 @@ struct RunArgs {
     plot: Option<PathBuf>,
     #[command(flatten)]
     solver: SolverArgs,
+    #[command(flatten)]
+    times: TimeArgs,
     /// Number format of the printed table, printf style (for example %12.6e).
     #[arg(long)]
     format: Option<String>,
@@ -128,7 +174,19 @@ struct RunArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // `--help` and `--version` succeed; a usage error is invalid input (exit 1), not
+            // clap's 2, which is a failed simulation here.
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(Exit::INVALID.0)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
     let result = match cli.command {
         Command::Check { model } => check(&model),
         Command::Derive { model, latex, set } => derive(&model, latex, &set),
@@ -144,20 +202,49 @@ fn main() -> ExitCode {
     }
 }
 
-/// A failure already reported to the user, with its exit code.
-struct Exit(u8);
+/// A failure already reported to the user, with its exit code ([`EXIT_STATUS`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) struct Exit(u8);
+
+impl Exit {
+    /// Invalid input, or an output that could not be written.
+    pub const INVALID: Exit = Exit(1);
+    /// A failed simulation.
+    pub const FAILED: Exit = Exit(2);
+    /// Ended by Ctrl-C (128 + SIGINT, as a shell reports it).
+    pub const INTERRUPTED: Exit = Exit(130);
+}
+
+/// The outcome of a command that goes on past some failures: the gravest exit status seen
+/// (an interrupt over a failed simulation over a file not written).
+pub(crate) fn worst(a: Result<(), Exit>, b: Result<(), Exit>) -> Result<(), Exit> {
+    match (a, b) {
+        (Err(x), Err(y)) => Err(x.max(y)),
+        (Err(x), _) | (_, Err(x)) => Err(x),
+        _ => Ok(()),
+    }
+}
 
 /// Writes `text` to stdout. A closed pipe (`ergon derive M | head`) ends the output quietly,
 /// as it does for other Unix tools, instead of panicking like `print!`.
 pub(crate) fn write_stdout(text: &str) -> Result<(), Exit> {
+    with_stdout(|out| out.write_all(text.as_bytes()))
+}
+
+/// Write to stdout through `write` and flush, as [`write_stdout`] does: a closed pipe ends the
+/// output quietly; any other failure (`> /dev/full`) is reported and is exit status 1.
+pub(crate) fn with_stdout(
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), Exit> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+    let result = write(&mut out).and_then(|()| out.flush());
+    match result {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         Err(e) => {
             report_error(&format!("cannot write to standard output: {e}"));
-            Err(Exit(1))
+            Err(Exit::INVALID)
         }
     }
 }
@@ -167,7 +254,7 @@ fn report_error(message: &str) {
 }
 
 fn check(path: &Path) -> Result<(), Exit> {
-    let (input, compiled) = input::compile(path, Backend::Interpreter, &[])?;
+    let (input, compiled) = input::compile(path, Backend::Interpreter)?;
     let m = &compiled.model;
     compiled
         .prepare(&RunOptions::default())
@@ -184,11 +271,9 @@ fn check(path: &Path) -> Result<(), Exit> {
 }
 
 fn derive(path: &Path, latex: bool, set: &[String]) -> Result<(), Exit> {
-    let overrides = set
-        .iter()
-        .map(|v| run::parse_set(v))
-        .collect::<Result<Vec<_>, _>>()?;
-    let (input, mut compiled) = input::compile(path, Backend::Interpreter, &overrides)?;
+    let given = params::Given::from_flags(set, &TimeArgs::default(), None)?;
+    let overrides = given.overrides.clone();
+    let (input, mut compiled) = params::compile(path, Backend::Interpreter, &given)?;
     // A misspelt name is an error here too, though a value that is not structural leaves
     // the symbolic equations as they are.
     if let Err(e) = compiled.model.values(&overrides) {
@@ -203,6 +288,7 @@ fn derive(path: &Path, latex: bool, set: &[String]) -> Result<(), Exit> {
 }
 
 fn convert(path: &Path, output: Option<&Path>) -> Result<(), Exit> {
+    outputs::guard(&[("the deck", path)], &[("-o", output)])?;
     let (input, _) = input::load(path, &[])?;
     let Some(deck) = &input.deck else {
         report_error(&format!(
@@ -213,10 +299,7 @@ fn convert(path: &Path, output: Option<&Path>) -> Result<(), Exit> {
     };
     let model = ergon_deck::to_erg(deck, &input.text);
     match output {
-        Some(out) => std::fs::write(out, model).map_err(|e| {
-            report_error(&format!("cannot write `{}`: {e}", out.display()));
-            Exit(1)
-        }),
+        Some(out) => outputs::write_file(out, model.as_bytes()),
         None => write_stdout(&model),
     }
 }

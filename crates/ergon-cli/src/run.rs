@@ -1,20 +1,29 @@
 //! `ergon run`: simulate, print the table, write CSV and plots.
 
-use std::io::Write;
-
 use ergon_engine::{Backend, Run, RunOptions};
 use ergon_output::{NumberFormat, PlotOptions, Table};
 
 use crate::input::Input;
+use crate::params::Given;
 use crate::{report_error, Exit, RunArgs, SolverArgs};
 
-/// The run options given by flags.
+/// The run options given by flags, checked by the model's rules for settings
+/// (`ergon_model::check_setting`) before anything is loaded; `overrides` are the `--set`
+/// flags only (see [`crate::params::Given`] for all the values given).
 pub fn run_options(s: &SolverArgs) -> Result<RunOptions, Exit> {
     let overrides = s
         .set
         .iter()
         .map(|v| parse_set(v))
         .collect::<Result<Vec<_>, _>>()?;
+    for (name, v) in [("rtol", s.rtol), ("atol", s.atol), ("nmax", s.nmax)] {
+        if let Some(v) = v {
+            ergon_model::check_setting(name, v).map_err(|m| {
+                report_error(&format!("--{name} {v}: {m}"));
+                Exit::INVALID
+            })?;
+        }
+    }
     Ok(RunOptions {
         overrides,
         method: s.method.clone(),
@@ -25,20 +34,22 @@ pub fn run_options(s: &SolverArgs) -> Result<RunOptions, Exit> {
     })
 }
 
-/// `NAME=VALUE` of `--set`.
+/// `NAME=VALUE` of `--set`, the value checked (`ergon_model::check_value`).
 pub(crate) fn parse_set(s: &str) -> Result<(String, f64), Exit> {
     let Some((name, value)) = s.split_once('=') else {
         report_error(&format!("--set `{s}`: expected NAME=VALUE"));
-        return Err(Exit(1));
+        return Err(Exit::INVALID);
     };
-    let value = value.trim();
-    match value.parse::<f64>() {
-        Ok(v) => Ok((name.trim().to_string(), v)),
-        Err(_) => {
-            report_error(&format!("--set {name}: `{value}` is not a number"));
-            Err(Exit(1))
-        }
+    let (name, value) = (name.trim(), value.trim());
+    let Ok(v) = value.parse::<f64>() else {
+        report_error(&format!("--set {name}: `{value}` is not a number"));
+        return Err(Exit::INVALID);
+    };
+    if let Err(m) = ergon_model::check_value(name, v) {
+        report_error(&format!("--set {name}={value}: {m}"));
+        return Err(Exit::INVALID);
     }
+    Ok((name.to_string(), v))
 }
 
 /// The number format of the printed table: `--format`, else the 1973 listing's E10.2 for a
@@ -47,7 +58,7 @@ pub fn number_format(flag: Option<&str>, input: &Input) -> Result<NumberFormat, 
     match flag {
         Some(f) => NumberFormat::parse_printf(f).map_err(|e| {
             report_error(&format!("--format `{f}`: {e}"));
-            Exit(1)
+            Exit::INVALID
         }),
         None if input.deck.is_some() => Ok(NumberFormat::FortranE {
             width: 10,
@@ -61,31 +72,40 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
     if let Some(cards) = &args.cards {
         return crate::cards::run_cards(args, cards);
     }
-    let mut opts = run_options(&args.solver)?;
-    // A parameter file's values come first, so `--set` wins over them.
-    let params = crate::params::load(args.params.as_deref())?;
-    if let Some(p) = &params {
-        opts.overrides.splice(0..0, p.overrides.iter().cloned());
+    let mut inputs = vec![("the model", args.model.as_path())];
+    if let Some(p) = &args.params {
+        inputs.push(("the parameter file", p.as_path()));
     }
+    crate::outputs::guard(
+        &inputs,
+        &[
+            ("-o", args.output.as_deref()),
+            ("--plot", args.plot.as_deref()),
+        ],
+    )?;
+    let mut opts = run_options(&args.solver)?;
+    let given = Given::from_flags(&args.solver.set, &args.times, args.params.as_deref())?;
+    // A parameter file's values come first, so `--set` wins over them.
+    opts.overrides = given.overrides.clone();
     let backend = if args.interpret {
         Backend::Interpreter
     } else {
         Backend::Jit
     };
-    let (input, compiled) =
-        crate::params::compile(&args.model, backend, &opts.overrides, params.as_ref())?;
+    let flag = crate::interrupt::install();
+    let (input, mut compiled) = crate::params::compile(&args.model, backend, &given)?;
+    compiled.set_interrupt(flag);
     let format = number_format(args.format.as_deref(), &input)?;
+    crate::interrupt::check()?;
     let run = compiled.run(&opts).map_err(|e| input.engine_error(&e))?;
     for n in &run.notices {
         eprintln!("note: {n}");
     }
     let title = input.title(&compiled);
     let table = to_table(&run, &title, &input);
+    let mut result = Ok(());
     if !args.quiet {
-        let stdout = std::io::stdout();
-        let mut lock = stdout.lock();
-        let _ = ergon_output::write_listing(&mut lock, &table, &format);
-        let _ = lock.flush();
+        result = crate::with_stdout(|out| ergon_output::write_listing(out, &table, &format));
     }
     for w in &run.warnings {
         eprintln!("{}", warning_line(w));
@@ -101,85 +121,122 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
         eprintln!("note: the Jacobian was formed by finite differences");
     }
     if args.stats {
-        let s = &run.stats;
-        let mut line = format!(
-            "method {}: {} steps ({} rejected), {} right-hand-side evaluations, {} switches",
-            run.method.name(),
-            s.steps,
-            s.rejected,
-            s.rhs_evals,
-            s.switches
-        );
-        if s.jacobian_evals > 0 {
-            line.push_str(&format!(
-                ", {} Jacobians, {} LU factorizations",
-                s.jacobian_evals, s.lu_factorizations
-            ));
-        }
-        eprintln!("{line}");
+        print_stats(&run);
     }
-    let mut code = 0;
+    // Why the rows end early, if they do: a failure, or Ctrl-C.
+    let cut = match (&run.failure, run.interrupted) {
+        (Some(f), _) => Some((f.t, f.message.clone(), format!("failed at t = {}", f.t))),
+        (None, Some(t)) => Some((
+            t,
+            format!("interrupted at t = {t}"),
+            format!("interrupted at t = {t}"),
+        )),
+        (None, None) => None,
+    };
     if let Some(out) = &args.output {
-        let written = match &run.failure {
+        let written = match &cut {
             None => ergon_output::write_csv(out, &table),
-            Some(f) => write_incomplete(out, &table, &f.message),
+            Some((_, reason, _)) => write_incomplete(out, &table, reason),
         };
         if let Err(e) = written {
             report_error(&format!("cannot write `{}`: {e}", out.display()));
-            code = 1;
+            result = crate::worst(result, Err(Exit::INVALID));
         }
     }
     if let Some(p) = &args.plot {
-        if table.rows.is_empty() {
-            report_error("nothing to plot: no rows were computed");
-        } else {
-            let time = time_column(&input);
-            let opts = PlotOptions {
-                title: title.clone(),
-                x_label: table.columns.get(time).cloned().unwrap_or_default(),
-                y_label: String::new(),
-                ..PlotOptions::default()
-            };
-            let cols: Vec<usize> = (0..table.columns.len()).filter(|&c| c != time).collect();
-            let plotted = if time == 0 {
-                ergon_output::plot(p, &table, &cols, &opts)
-            } else {
-                // A deck's print list need not start with T: plot against the time column.
-                let mut t = Table::new(
-                    &table.title,
-                    std::iter::once("T".to_string())
-                        .chain(cols.iter().map(|&c| table.columns[c].clone())),
-                );
-                for r in &table.rows {
-                    let row: Vec<f64> = std::iter::once(r[time])
-                        .chain(cols.iter().map(|&c| r[c]))
-                        .collect();
-                    t.push(&row);
-                }
-                ergon_output::plot(p, &t, &(1..t.columns.len()).collect::<Vec<_>>(), &opts)
-            };
-            if let Err(e) = plotted {
-                report_error(&format!("cannot write the plot `{}`: {e}", p.display()));
-                code = 1;
-            }
-        }
+        let mark = cut.as_ref().map(|(t, _, label)| ergon_output::Mark {
+            x: *t,
+            label: label.clone(),
+        });
+        let plotted = plot_run(p, &table, &title, &input, mark);
+        result = crate::worst(result, plotted);
     }
-    if let Some(f) = &run.failure {
-        report_error(&format!("the simulation failed: {}", f.message));
-        let kept = match &args.output {
+    let kept = |rows: usize| {
+        let place = match &args.output {
             Some(out) => format!("; they are in `{}`, marked incomplete", out.display()),
             None => String::new(),
         };
-        eprintln!(
-            "note: {} rows were computed before the failure{kept}",
-            run.rows.len()
+        format!("{rows} rows were computed{place}")
+    };
+    if let Some(f) = &run.failure {
+        report_error(&format!("the simulation failed: {}", f.message));
+        eprintln!("note: {} before the failure", kept(run.rows.len()));
+        return crate::worst(result, Err(Exit::FAILED));
+    }
+    if let Some(t) = run.interrupted {
+        report_error(&format!("interrupted at t = {t}"));
+        eprintln!("note: {} before the interrupt", kept(run.rows.len()));
+        return crate::worst(result, Err(Exit::INTERRUPTED));
+    }
+    result
+}
+
+/// `--stats`: the solver's counts on stderr.
+fn print_stats(run: &Run) {
+    let s = &run.stats;
+    let mut line = format!(
+        "method {}: {} steps ({} rejected), {} right-hand-side evaluations, {} switches",
+        run.method.name(),
+        s.steps,
+        s.rejected,
+        s.rhs_evals,
+        s.switches
+    );
+    if s.jacobian_evals > 0 {
+        line.push_str(&format!(
+            ", {} Jacobians, {} LU factorizations",
+            s.jacobian_evals, s.lu_factorizations
+        ));
+    }
+    eprintln!("{line}");
+}
+
+/// `--plot`: the outputs against time; a run that ended early (`mark`) says so in its title
+/// and with a line at the time it ended.
+fn plot_run(
+    p: &std::path::Path,
+    table: &Table,
+    title: &str,
+    input: &Input,
+    mark: Option<ergon_output::Mark>,
+) -> Result<(), Exit> {
+    if table.rows.is_empty() {
+        report_error("nothing to plot: no rows were computed");
+        return Ok(());
+    }
+    let time = time_column(input);
+    let title = match &mark {
+        Some(m) => format!("{title} (incomplete: {})", m.label),
+        None => title.to_string(),
+    };
+    let opts = PlotOptions {
+        title,
+        x_label: table.columns.get(time).cloned().unwrap_or_default(),
+        y_label: String::new(),
+        mark,
+        ..PlotOptions::default()
+    };
+    let cols: Vec<usize> = (0..table.columns.len()).filter(|&c| c != time).collect();
+    let plotted = if time == 0 {
+        ergon_output::plot(p, table, &cols, &opts)
+    } else {
+        // A deck's print list need not start with T: plot against the time column.
+        let mut t = Table::new(
+            &table.title,
+            std::iter::once("T".to_string()).chain(cols.iter().map(|&c| table.columns[c].clone())),
         );
-        return Err(Exit(2));
-    }
-    if code != 0 {
-        return Err(Exit(code));
-    }
-    Ok(())
+        for r in &table.rows {
+            let row: Vec<f64> = std::iter::once(r[time])
+                .chain(cols.iter().map(|&c| r[c]))
+                .collect();
+            t.push(&row);
+        }
+        ergon_output::plot(p, &t, &(1..t.columns.len()).collect::<Vec<_>>(), &opts)
+    };
+    plotted.map_err(|e| {
+        report_error(&format!("cannot write the plot `{}`: {e}", p.display()));
+        Exit::INVALID
+    })
 }
 
 /// The column of the time in the table of [`to_table`].

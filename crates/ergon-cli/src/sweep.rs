@@ -15,9 +15,10 @@ use ergon_sweep::{
 };
 
 use crate::input::{self, Input};
+use crate::params::Given;
 use crate::progress::{progress, say};
 use crate::run::{run_options, to_table};
-use crate::{report_error, Exit, SolverArgs};
+use crate::{report_error, Exit, SolverArgs, TimeArgs};
 
 /// Flags of `ergon sweep`.
 #[derive(Args)]
@@ -51,6 +52,8 @@ pub struct SweepArgs {
     periods: u32,
     #[command(flatten)]
     solver: SolverArgs,
+    #[command(flatten)]
+    times: TimeArgs,
     /// Worker threads (default: one per core).
     #[arg(short = 'j', long = "jobs", value_name = "N")]
     jobs: Option<usize>,
@@ -61,7 +64,7 @@ pub struct SweepArgs {
 
 fn sweep_error(e: &SweepError) -> Exit {
     report_error(&e.to_string());
-    Exit(1)
+    Exit::INVALID
 }
 
 /// The response request of the flags, if any (`--response` needs an ω source).
@@ -80,11 +83,11 @@ fn request(args: &SweepArgs) -> Result<Option<ResponseRequest>, Exit> {
         })),
         (Some(_), _, None) => {
             report_error("--response needs --omega PARAM (rad/s) or --omega-hz PARAM (Hz): the parameter that holds each case's frequency");
-            Err(Exit(1))
+            Err(Exit::INVALID)
         }
         (None, _, Some(_)) => {
             report_error("--omega and --omega-hz are used with --response OUTPUT --input INPUT");
-            Err(Exit(1))
+            Err(Exit::INVALID)
         }
         _ => Ok(None),
     }
@@ -156,7 +159,9 @@ fn model_request(decl: &ergon_model::ResponseDecl) -> ResponseRequest {
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
-    let base = run_options(&args.solver)?;
+    let mut base = run_options(&args.solver)?;
+    let given = Given::from_flags(&args.solver.set, &args.times, None)?;
+    base.overrides = given.overrides.clone();
     let flag_specs = args
         .param
         .iter()
@@ -164,15 +169,17 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| sweep_error(&e))?;
     let flag_request = request(args)?;
-    let (input, loaded) = input::load(&args.model, &base.overrides)?;
+    let (mut input, loaded) = input::load(&args.model, &base.overrides)?;
+    input.origins = given.origins.clone();
     let mut model = loaded.model;
+    given.apply(&mut model, &args.model)?;
     let specs = merge_specs(&model.sweeps, flag_specs);
     if specs.is_empty() {
         report_error(&format!(
             "`{}` declares no sweep: give --param NAME=VALUES or write `sweep NAME = v1, v2, ...` in the model",
             args.model.display()
         ));
-        return Err(Exit(1));
+        return Err(Exit::INVALID);
     }
     let cases = ergon_sweep::cases(&specs).map_err(|e| sweep_error(&e))?;
     let request = flag_request.or_else(|| model.response.as_ref().map(model_request));
@@ -197,7 +204,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
                     "{}",
                     ergon_syntax::render(&diagnostics, &text, &format!("--{flag}"), color)
                 );
-                return Err(Exit(1));
+                return Err(Exit::INVALID);
             }
             Err(e) => return Err(sweep_error(&e)),
         },
@@ -208,7 +215,9 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
     } else {
         Backend::Jit
     };
-    let compiled = ergon_engine::compile(model, backend).map_err(|e| input.engine_error(&e))?;
+    let flag = crate::interrupt::install();
+    let mut compiled = ergon_engine::compile(model, backend).map_err(|e| input.engine_error(&e))?;
+    compiled.set_interrupt(flag);
     // Settings shared by every case (a method name, a tolerance) are checked once.
     compiled
         .prepare(&base)
@@ -225,6 +234,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
         )),
     };
     ergon_sweep::create_dir(&dir).map_err(|e| sweep_error(&e))?;
+    crate::interrupt::check()?;
 
     let title = input.title(&compiled);
     let header = header(&input, &compiled, plan.as_ref());
@@ -232,6 +242,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
     let bar = progress(total);
     let write_errors = Mutex::new(Vec::<String>::new());
     let notices = Mutex::new(None::<Vec<String>>);
+    let interrupted = Mutex::new(Vec::<(usize, f64)>::new());
     let started = Instant::now();
     let spec = SweepSpec {
         compiled: &compiled,
@@ -248,7 +259,19 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
         }
         let path = dir.join(ergon_sweep::case_file_name(report.case.number, total));
         let table = case_table(report, &title, &input, &header);
-        let incomplete = (report.status == Status::Failed).then_some(report.message.as_str());
+        let cut = report.run.as_ref().and_then(|r| r.interrupted);
+        let reason = cut.map(|t| format!("interrupted at t = {t}"));
+        let incomplete = match (&reason, report.status) {
+            (_, Status::Failed) => Some(report.message.as_str()),
+            (Some(r), _) => Some(r.as_str()),
+            _ => None,
+        };
+        if let Some(t) = cut {
+            interrupted
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .push((report.case.number, t));
+        }
         if let Err(e) = ergon_sweep::write_case_csv(&path, &table, incomplete) {
             write_errors
                 .lock()
@@ -280,6 +303,15 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
         eprintln!("note: {n}");
     }
 
+    // A case cut short by Ctrl-C is not a result: the summary says so.
+    let cut = interrupted.into_inner().unwrap_or_else(|p| p.into_inner());
+    let mut reports = reports;
+    for r in &mut reports {
+        if let Some((_, t)) = cut.iter().find(|(n, _)| *n == r.case.number) {
+            r.status = Status::Failed;
+            r.message = format!("interrupted at t = {t}");
+        }
+    }
     let mut code = 0;
     let mut file_error = |e: String| {
         report_error(&e);
@@ -319,8 +351,16 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
     }
     line.push_str(&format!("; files in `{}`", dir.display()));
     eprintln!("{line}");
+    if crate::interrupt::pressed() {
+        report_error(&format!(
+            "interrupted: {} case{} cut short, marked incomplete",
+            cut.len(),
+            if cut.len() == 1 { "" } else { "s" }
+        ));
+        return Err(Exit::INTERRUPTED);
+    }
     if !bad.is_empty() {
-        return Err(Exit(2));
+        return Err(Exit::FAILED);
     }
     if code != 0 {
         return Err(Exit(code));
@@ -358,11 +398,14 @@ fn write_response(
         }
         Err(e) => file_error(e.to_string()),
     }
-    print_response(reports);
+    if print_response(reports).is_err() {
+        file_error("the response table was not printed".into());
+    }
 }
 
-/// The fitted cases' table on stdout (`ergon sweep` and `ergon run --cards`).
-pub fn print_response(reports: &[CaseReport]) {
+/// The fitted cases' table on stdout (`ergon sweep` and `ergon run --cards`); a failed write
+/// is reported (exit status 1).
+pub fn print_response(reports: &[CaseReport]) -> Result<(), Exit> {
     let fitted: Vec<_> = reports
         .iter()
         .filter_map(|r| match &r.response {
@@ -371,7 +414,7 @@ pub fn print_response(reports: &[CaseReport]) {
         })
         .collect();
     if fitted.is_empty() {
-        return;
+        return Ok(());
     }
     let mut table = format!(
         "{:>6} {:>14} {:>14} {:>16} {:>10}\n",
@@ -387,5 +430,5 @@ pub fn print_response(reports: &[CaseReport]) {
         );
     }
     // The files are written; a closed pipe only cuts the table short.
-    let _ = crate::write_stdout(&table);
+    crate::write_stdout(&table)
 }

@@ -18,8 +18,13 @@ pub enum EmitError {
     #[error("{0}")]
     InvalidSettings(String),
     /// The model uses something the generated programs do not implement yet.
-    #[error("generated programs do not support {0} yet")]
-    UnsupportedModel(String),
+    #[error("generated programs do not support {what} yet")]
+    UnsupportedModel {
+        /// What is not supported.
+        what: String,
+        /// Where the model uses it (the first such statement).
+        span: Option<ergon_syntax::Span>,
+    },
 }
 
 /// The methods a generated program can run.

@@ -191,16 +191,17 @@ impl<'a> Plan<'a> {
         let model = &c.model;
         if !model.events.is_empty() {
             // The generated drivers have no event handling (nor sticking).
-            return Err(EmitError::UnsupportedModel(
-                "events (`when` statements)".to_string(),
-            ));
+            return Err(EmitError::UnsupportedModel {
+                what: "events (`when` statements)".to_string(),
+                span: model.events.first().map(|e| e.span),
+            });
         }
         if !model.states.is_empty() {
             // The generated drivers integrate y = [q, q'] only.
-            return Err(EmitError::UnsupportedModel(format!(
-                "first-order states (`{}`)",
-                model.states[0].name
-            )));
+            return Err(EmitError::UnsupportedModel {
+                what: format!("first-order states (`{}`)", model.states[0].name),
+                span: Some(model.states[0].span),
+            });
         }
         let n = model.coords.len();
         let pnames: Vec<String> = model.params.iter().map(|p| p.name.clone()).collect();

@@ -10,6 +10,7 @@ use ergon_sym::ExprId;
 use ergon_syntax::{Diagnostic, Span};
 use ergon_tape::{Evaluate, Interpreter, JitFunction, Program};
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use crate::events::EventCode;
@@ -184,6 +185,9 @@ pub struct Compiled {
     velocity_signs: Vec<Option<usize>>,
     init: InitCode,
     guards: GuardCode,
+    /// Set from outside (a Ctrl-C handler) to end every run of this model at its next
+    /// print time, keeping the rows so far ([`Run::interrupted`]).
+    interrupt: Option<Arc<AtomicBool>>,
 }
 
 /// The energies, forces and state derivatives with the inputs as symbols, kept for the input
@@ -339,7 +343,12 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
                     .or(model.energy_span("T"))
                     .or(model.energy_span("V")),
             },
-            MechError::AccelerationInForce { .. } | MechError::ForceCount { .. } => None,
+            MechError::AccelerationInForce { coord, .. } => model
+                .coords
+                .iter()
+                .position(|c| &c.name == coord)
+                .and_then(|i| model.force_spans.get(i).copied().flatten()),
+            MechError::ForceCount { .. } => None,
         };
         EngineError::Mech { error, span }
     })?;
@@ -456,6 +465,7 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         events,
         guards,
         velocity_signs,
+        interrupt: None,
     })
 }
 
@@ -527,9 +537,19 @@ pub struct Run {
     pub stopped: Option<(f64, String)>,
     /// The `warn` events that fired (the run went on).
     pub warnings: Vec<crate::Warning>,
+    /// Set when the interrupt flag ([`Compiled::set_interrupt`]) ended the run: the time of
+    /// its last row.
+    pub interrupted: Option<f64>,
 }
 
 impl Compiled {
+    /// A flag that ends every run of this model at its next print time once it is set (the
+    /// CLI sets it on Ctrl-C): the run returns the rows computed so far with
+    /// [`Run::interrupted`].
+    pub fn set_interrupt(&mut self, flag: Arc<AtomicBool>) {
+        self.interrupt = Some(flag);
+    }
+
     /// Size of the compiled right-hand side, in tape instructions.
     pub fn op_count(&self) -> usize {
         self.dynamics.op_count()
@@ -642,24 +662,20 @@ impl Compiled {
                 .into());
             }
         }
-        if let Some(x) = opts.nmax {
-            if x < 1.0 || x.fract() != 0.0 {
-                return Err(ValuesError::BadSetting {
-                    message: format!("`nmax` must be a positive whole number, but it is {x}"),
-                    span: None,
-                }
-                .into());
-            }
-        }
+        // Flags are checked as the model's own settings are (ergon_model::check_setting).
         let rtol = opts.rtol.unwrap_or(sim.rtol);
         let atol = opts.atol.unwrap_or(sim.atol);
-        for (v, n) in [(rtol, "rtol"), (atol, "atol")] {
-            if v.is_nan() || v <= 0.0 {
-                return Err(ValuesError::BadSetting {
-                    message: format!("`{n}` must be positive, but it is {v}"),
+        let flags = [
+            ("rtol", opts.rtol),
+            ("atol", opts.atol),
+            ("nmax", opts.nmax),
+        ];
+        for (name, v) in flags {
+            if let Some(v) = v {
+                ergon_model::check_setting(name, v).map_err(|message| ValuesError::BadSetting {
+                    message,
                     span: None,
-                }
-                .into());
+                })?;
             }
         }
         let settings = Settings {
@@ -711,6 +727,8 @@ impl Compiled {
             None
         };
         let mut dy = vec![0.0; 2 * n + ns];
+        let interrupt = self.interrupt.as_deref();
+        let mut interrupted = None;
         let mut observer = |t: f64, y: &[f64], known: Option<&[f64]>| -> Flow {
             out_in[0] = t;
             out_in[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
@@ -742,6 +760,10 @@ impl Compiled {
             row.push(t);
             row.extend_from_slice(&out_vals);
             rows.push(row);
+            if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                interrupted = Some(t);
+                return Flow::Stop;
+            }
             Flow::Continue
         };
         // An event whose condition holds at the start fires there.
@@ -771,6 +793,7 @@ impl Compiled {
             failure,
             stopped,
             warnings,
+            interrupted,
         }
     }
 

@@ -21,7 +21,9 @@ mod values;
 pub use elaborate::{elaborate, elaborate_with, ElabOptions};
 pub use event::{render_message, Event, EventAction, MessagePiece, Reset, ResetTarget};
 pub use sweep::{OmegaDecl, ResponseDecl, SweepDecl};
-pub use values::{SimValues, Values, ValuesError};
+pub use values::{
+    check_setting, check_value, number_text, SimValues, Values, ValuesError, MAX_PRINT_TIMES,
+};
 
 use ergon_sym::{ExprId, Pool};
 use ergon_syntax::Span;
@@ -247,6 +249,9 @@ pub struct Model {
     pub outputs: Vec<Output>,
     /// Where each energy statement (`"T"`, `"V"`, `"D"`, `"L"`, `"P"`) was written.
     pub energy_spans: Vec<(&'static str, Span)>,
+    /// Where each coordinate's force statement is (its head, `F(x)`), in coordinate order;
+    /// `None` for a coordinate without one.
+    pub force_spans: Vec<Option<Span>>,
     /// Declared input signals, in order.
     pub inputs: Vec<Input>,
     /// Indexed families (and vector or matrix parameters and definitions), in order.

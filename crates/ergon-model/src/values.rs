@@ -60,6 +60,9 @@ pub enum ValuesError {
     UnknownOverride {
         /// The name given.
         name: String,
+        /// Its place in the overrides given to [`Model::values`], so that a caller can tell
+        /// where it came from (a flag, a line of a parameter file).
+        index: usize,
         /// A close match.
         hint: Option<String>,
     },
@@ -69,10 +72,22 @@ pub enum ValuesError {
     Structural {
         /// The parameter.
         name: String,
+        /// Its place in the overrides given to [`Model::values`].
+        index: usize,
         /// The value asked for.
         value: f64,
         /// The value the model was elaborated with.
         was: f64,
+    },
+    /// An override's value is refused by [`check_value`] (`--set m=nan`).
+    #[error("{message}")]
+    BadOverride {
+        /// The name given.
+        name: String,
+        /// Its place in the overrides given to [`Model::values`].
+        index: usize,
+        /// What is wrong.
+        message: String,
     },
     /// A value could not be computed (for example `sqrt(-1)`), or is not finite.
     #[error("the value of `{name}` is not a finite number ({value})")]
@@ -102,23 +117,35 @@ impl Model {
     /// only with the value it was elaborated with.
     pub fn values(&self, overrides: &[(String, f64)]) -> Result<Values, ValuesError> {
         let expanded = self.expand_overrides(overrides);
-        let overrides = &expanded[..];
-        for (name, value) in overrides {
+        let known: std::collections::HashSet<&str> = self
+            .params
+            .iter()
+            .map(|p| p.name.as_str())
+            .chain(self.structural.iter().map(|(n, _)| n.as_str()))
+            .chain(self.coords.iter().map(|c| c.name.as_str()))
+            .chain(self.states.iter().map(|s| s.name.as_str()))
+            .collect();
+        for (name, value, index) in &expanded {
+            let index = *index;
             if let Some((_, was)) = self.structural.iter().find(|(n, _)| n == name) {
                 if was != value {
                     return Err(ValuesError::Structural {
                         name: name.clone(),
+                        index,
                         value: *value,
                         was: *was,
                     });
                 }
             }
+            check_value(name, *value).map_err(|message| ValuesError::BadOverride {
+                name: name.clone(),
+                index,
+                message,
+            })?;
             let base = name.strip_suffix('\'').unwrap_or(name);
-            let known = self.params.iter().any(|p| &p.name == name)
-                || self.structural.iter().any(|(n, _)| n == name)
-                || self.coords.iter().any(|c| c.name == base)
-                || self.states.iter().any(|s| &s.name == name);
-            if !known {
+            if !known.contains(base)
+                || (base != name && !self.coords.iter().any(|c| c.name == base))
+            {
                 let names = self
                     .params
                     .iter()
@@ -134,17 +161,15 @@ impl Model {
                     .map(|s| s.to_string());
                 return Err(ValuesError::UnknownOverride {
                     name: name.clone(),
+                    index,
                     hint,
                 });
             }
         }
-        let lookup = |name: &str| {
-            overrides
-                .iter()
-                .rev()
-                .find(|(n, _)| n == name)
-                .map(|(_, v)| *v)
-        };
+        // The last override of a name wins.
+        let given: std::collections::HashMap<&str, f64> =
+            expanded.iter().map(|(n, v, _)| (n.as_str(), *v)).collect();
+        let lookup = |name: &str| given.get(name).copied();
         let mut params = Vec::with_capacity(self.params.len());
         for p in &self.params {
             let v = match lookup(&p.name) {
@@ -181,10 +206,11 @@ impl Model {
         Ok(Values { params, x0, v0, s0 })
     }
 
-    /// Overrides with family names (`m`, `q'`) replaced by one per element, in place.
-    fn expand_overrides(&self, overrides: &[(String, f64)]) -> Vec<(String, f64)> {
+    /// Overrides with family names (`m`, `q'`) replaced by one per element, in place, each
+    /// with the index of the override it came from.
+    fn expand_overrides(&self, overrides: &[(String, f64)]) -> Vec<(String, f64, usize)> {
         let mut out = Vec::with_capacity(overrides.len());
-        for (name, value) in overrides {
+        for (index, (name, value)) in overrides.iter().enumerate() {
             let (base, prime) = match name.strip_suffix('\'') {
                 Some(b) => (b, "'"),
                 None => (name.as_str(), ""),
@@ -199,8 +225,12 @@ impl Model {
                             )))
             });
             match family {
-                Some(f) => out.extend(f.elements.iter().map(|e| (format!("{e}{prime}"), *value))),
-                None => out.push((name.clone(), *value)),
+                Some(f) => out.extend(
+                    f.elements
+                        .iter()
+                        .map(|e| (format!("{e}{prime}"), *value, index)),
+                ),
+                None => out.push((name.clone(), *value, index)),
             }
         }
         out
@@ -233,17 +263,21 @@ impl Model {
         }
     }
 
-    /// The simulation settings with defaults, checked: the stop time after the start, a
-    /// positive print interval, positive tolerances.
+    /// The simulation settings with defaults, checked: every value by [`check_setting`],
+    /// the stop time after the start, at most [`MAX_PRINT_TIMES`] print times. A setting
+    /// given outside the model text (a flag, a parameter file) has an empty span, and its
+    /// error none.
     pub fn sim_values(&self, params: &[f64]) -> Result<SimValues, ValuesError> {
-        let get = |s: &Option<Setting>, name: &str| -> Result<Option<(f64, Span)>, ValuesError> {
-            match s {
-                None => Ok(None),
-                Some(s) => Ok(Some((
-                    self.constant(s.value, params, name, Some(s.span))?,
-                    s.span,
-                ))),
-            }
+        let get = |s: &Option<Setting>,
+                   name: &str|
+         -> Result<Option<(f64, Option<Span>)>, ValuesError> {
+            let Some(s) = s else {
+                return Ok(None);
+            };
+            let span = (s.span != Span::default()).then_some(s.span);
+            let v = self.constant(s.value, params, name, span)?;
+            check_setting(name, v).map_err(|message| ValuesError::BadSetting { message, span })?;
+            Ok(Some((v, span)))
         };
         let start = get(&self.sim.start, "start")?;
         let stop = get(&self.sim.stop, "stop")?;
@@ -255,36 +289,30 @@ impl Model {
         let t0 = start.map_or(0.0, |v| v.0);
         let t1 = stop.map_or(10.0, |v| v.0);
         if t1 <= t0 {
-            let span = stop.or(start).map(|v| v.1);
+            let span = stop.or(start).and_then(|v| v.1);
             return Err(ValuesError::BadSetting {
-                message: format!("the stop time {t1} is not after the start time {t0}"),
+                message: format!(
+                    "the stop time {} is not after the start time {}",
+                    number_text(t1),
+                    number_text(t0)
+                ),
                 span,
             });
         }
         let dt = print.map_or((t1 - t0) / 100.0, |v| v.0);
-        if dt <= 0.0 {
+        let times = (t1 - t0) / dt;
+        if !(times <= MAX_PRINT_TIMES) {
             return Err(ValuesError::BadSetting {
-                message: format!("the print interval must be positive, but it is {dt}"),
-                span: print.map(|v| v.1),
+                message: format!(
+                    "the print interval {} gives {} print times from {} to {}, more than the limit of {}",
+                    number_text(dt),
+                    number_text(times.floor() + 1.0),
+                    number_text(t0),
+                    number_text(t1),
+                    number_text(MAX_PRINT_TIMES),
+                ),
+                span: print.and_then(|v| v.1),
             });
-        }
-        for (v, name) in [(rtol, "rtol"), (atol, "atol"), (step, "step")] {
-            if let Some((x, span)) = v {
-                if x <= 0.0 {
-                    return Err(ValuesError::BadSetting {
-                        message: format!("`{name}` must be positive, but it is {x}"),
-                        span: Some(span),
-                    });
-                }
-            }
-        }
-        if let Some((x, span)) = nmax {
-            if x < 1.0 || x.fract() != 0.0 {
-                return Err(ValuesError::BadSetting {
-                    message: format!("`nmax` must be a positive whole number, but it is {x}"),
-                    span: Some(span),
-                });
-            }
         }
         Ok(SimValues {
             start: t0,
@@ -301,5 +329,67 @@ impl Model {
                 .as_ref()
                 .map_or_else(|| "mixed".to_string(), |e| e.0.clone()),
         })
+    }
+}
+
+/// The most print times a run may have (each is a row of the table and of the CSV: ten
+/// million rows of a few columns are about 300 MB of CSV). A print interval that gives more
+/// is refused before the run.
+pub const MAX_PRINT_TIMES: f64 = 1e7;
+
+/// The one check of a value given for a parameter or an initial value, wherever it comes
+/// from (`--set`, a parameter file, a card, a swept value): it must be finite. Returns the
+/// message for a value that is refused.
+pub fn check_value(name: &str, value: f64) -> Result<(), String> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(format!(
+            "the value of `{name}` must be a finite number, but it is {}",
+            number_text(value)
+        ))
+    }
+}
+
+/// The one check of a run setting `name`, wherever it comes from (a `sim` statement, a
+/// flag such as `--stop` or `--rtol`, a parameter file, a card): `start` and `stop` finite;
+/// `print`, `step`, `rtol` and `atol` finite and positive (and not below the smallest
+/// normal number); `nmax` a whole number from 1 to 2^32 - 1. Returns the message for a
+/// value that is refused.
+pub fn check_setting(name: &str, value: f64) -> Result<(), String> {
+    let shown = number_text(value);
+    let what = match name {
+        "print" => "the print interval".to_string(),
+        _ => format!("`{name}`"),
+    };
+    if !value.is_finite() {
+        return Err(format!("{what} must be a finite number, but it is {shown}"));
+    }
+    match name {
+        "print" | "step" | "rtol" | "atol" if value <= 0.0 => {
+            Err(format!("{what} must be positive, but it is {shown}"))
+        }
+        "print" | "step" | "rtol" | "atol" if value < f64::MIN_POSITIVE => Err(format!(
+            "{what} is {shown}, below the smallest normal number {}",
+            number_text(f64::MIN_POSITIVE)
+        )),
+        "nmax" if value < 1.0 || value.fract() != 0.0 || value > f64::from(u32::MAX) => {
+            Err(format!(
+                "`nmax` must be a whole number from 1 to {}, but it is {shown}",
+                u32::MAX
+            ))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// A number for a message: plain where that is short (`0.25`, `1500`), in exponent form
+/// where plain digits would run long (`1e-320`, not 320 zeros; `9.223372036854776e18`).
+pub fn number_text(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }

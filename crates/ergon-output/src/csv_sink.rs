@@ -1,21 +1,17 @@
 //! CSV output that never leaves a half-written file looking complete.
 
-use std::fs::{File, OpenOptions};
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
+use crate::file::OutputFile;
 use crate::{OutputError, Table};
-
-/// Distinguishes temporary files of sinks created by one process for the same target.
-static SINK_COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// The reason written when a sink is dropped without `finish` or `finish_incomplete`, which
 /// happens when the caller returns early with an error or unwinds.
 const DROPPED_REASON: &str = "output stopped before the end of the run";
 
 /// CSV output that never leaves a half-written file looking complete: rows go to a temporary
-/// file in the same directory; `finish` renames it into place. On failure the rows computed so
+/// file in the same directory; `finish` renames it into place (a device or fifo is written
+/// through instead, and a symbolic link is followed: see [`OutputFile`]). On failure the rows computed so
 /// far are kept and a last line `# incomplete: <reason>` marks the file as incomplete.
 ///
 /// The header is the column names exactly (quoted by the csv crate only where CSV needs it).
@@ -25,39 +21,18 @@ const DROPPED_REASON: &str = "output stopped before the end of the run";
 /// worth keeping, and the marker says they are not the whole run.
 #[derive(Debug)]
 pub struct CsvSink {
-    target: PathBuf,
-    temp: PathBuf,
+    target: std::path::PathBuf,
     columns: usize,
-    writer: Option<csv::Writer<File>>,
+    writer: Option<csv::Writer<OutputFile>>,
 }
 
 impl CsvSink {
-    /// Create the temporary file beside `path` and write the header.
+    /// Open the output for `path` (a temporary file beside a regular file; a device or fifo
+    /// is written through, see [`OutputFile`]) and write the header.
     pub fn create(path: &Path, columns: &[String]) -> Result<CsvSink, OutputError> {
-        let name = path.file_name().ok_or_else(|| {
-            OutputError::io(
-                path,
-                std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
-            )
-        })?;
-        // Same directory as the target, so that the final rename never crosses file systems.
-        let dir = path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        let n = SINK_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let mut temp_name = std::ffi::OsString::from(".");
-        temp_name.push(name);
-        temp_name.push(format!(".{}-{n}.part", std::process::id()));
-        let temp = dir.join(temp_name);
-        let file = OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&temp)
-            .map_err(|e| OutputError::io(&temp, e))?;
+        let file = OutputFile::create(path)?;
         let mut sink = CsvSink {
-            target: path.to_path_buf(),
-            temp,
+            target: file.target().to_path_buf(),
             columns: columns.len(),
             writer: Some(csv::Writer::from_writer(file)),
         };
@@ -67,7 +42,7 @@ impl CsvSink {
         Ok(sink)
     }
 
-    /// The path the file will have once finished.
+    /// The path the file is written to (the end of the symbolic links at the path given).
     pub fn target(&self) -> &Path {
         &self.target
     }
@@ -103,22 +78,18 @@ impl CsvSink {
         };
         let mut file = writer
             .into_inner()
-            .map_err(|e| OutputError::io(&self.temp, e.into_error()))?;
-        let io = |e| OutputError::io(&self.temp, e);
+            .map_err(|e| OutputError::io(&self.target, e.into_error()))?;
         if let Some(reason) = incomplete {
             let reason = reason.replace(['\r', '\n'], " ");
-            writeln!(file, "# incomplete: {reason}").map_err(io)?;
+            file.write_bytes(format!("# incomplete: {reason}\n").as_bytes())?;
         }
-        file.sync_all().map_err(io)?;
-        drop(file);
-        std::fs::rename(&self.temp, &self.target).map_err(|e| OutputError::io(&self.target, e))
+        file.commit()
     }
 }
 
 impl Drop for CsvSink {
     fn drop(&mut self) {
-        // Nothing can be reported from drop; if closing fails the rows stay in the temporary
-        // file, which is better than losing them.
+        // Nothing can be reported from drop; the rows are kept, marked incomplete.
         let _ = self.close(Some(DROPPED_REASON));
     }
 }

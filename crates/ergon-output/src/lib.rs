@@ -9,6 +9,7 @@
 
 mod csv_sink;
 mod error;
+mod file;
 mod fortran;
 mod listing;
 mod number_format;
@@ -18,7 +19,8 @@ mod table;
 
 pub use csv_sink::{write_csv, CsvSink};
 pub use error::OutputError;
+pub use file::{output_target, write_file, OutputFile, OutputTarget};
 pub use listing::write_listing;
 pub use number_format::{Conversion, FormatError, NumberFormat, PrintfSpec, MAX_FIELD};
-pub use plot::{plot, plot_panels, Panel, PlotOptions, MAX_FIGURE_SIDE, MIN_FIGURE_SIDE};
+pub use plot::{plot, plot_panels, Mark, Panel, PlotOptions, MAX_FIGURE_SIDE, MIN_FIGURE_SIDE};
 pub use table::Table;

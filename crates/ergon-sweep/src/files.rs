@@ -2,8 +2,7 @@
 //! Bode plot. Each is written to a temporary file beside its target and renamed into place,
 //! so a file with the final name is complete.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use ergon_output::{Panel, PlotOptions, Table};
 
@@ -64,15 +63,6 @@ fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError>
             source,
         })
     };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out.csv".into());
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let temp: PathBuf = dir.join(format!(".{name}.{}.part", std::process::id()));
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in records {
         w.write_record(r)
@@ -81,11 +71,7 @@ fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError>
     let bytes = w
         .into_inner()
         .map_err(|e| io(std::io::Error::other(e.to_string())))?;
-    let mut file = std::fs::File::create(&temp).map_err(io)?;
-    file.write_all(&bytes).map_err(io)?;
-    file.sync_all().map_err(io)?;
-    drop(file);
-    std::fs::rename(&temp, path).map_err(io)
+    ergon_output::write_file(path, &bytes).map_err(SweepError::Output)
 }
 
 /// `summary.csv`: one row per case with `case`, the swept values (one column per swept

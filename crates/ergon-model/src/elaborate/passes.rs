@@ -55,6 +55,7 @@ impl Elaborator<'_> {
             states,
             lets: std::mem::take(&mut self.lets),
             energies: std::mem::take(&mut self.energies),
+            force_spans: st.forces.iter().map(|f| f.map(|(_, s)| s)).collect(),
             forces: st.forces.into_iter().map(|f| f.map(|(e, _)| e)).collect(),
             sim: st.sim,
             outputs,

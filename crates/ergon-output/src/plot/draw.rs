@@ -10,6 +10,7 @@ use plotters::prelude::*;
 use super::axis::Axis;
 use super::plot_err;
 use super::style::{self, series_style, Metrics, GRID_BOLD, GRID_LIGHT};
+use super::Mark;
 use crate::OutputError;
 
 /// One curve, already cut at unplottable values.
@@ -44,14 +45,15 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(
     x: &Axis,
     plan: &PanelPlan,
     x_label: &str,
+    mark: Option<&Mark>,
     layout: &Layout,
 ) -> Result<(), OutputError> {
     // plotters types a chart by its coordinates, so each mix of scales is its own instance.
     let (xr, yr) = (x.lo..x.hi, plan.y.lo..plan.y.hi);
     match (x.log, plan.y.log) {
-        (false, false) => draw_with(area, xr, yr, x, plan, x_label, layout),
-        (true, false) => draw_with(area, xr.log_scale(), yr, x, plan, x_label, layout),
-        (false, true) => draw_with(area, xr, yr.log_scale(), x, plan, x_label, layout),
+        (false, false) => draw_with(area, xr, yr, x, plan, x_label, mark, layout),
+        (true, false) => draw_with(area, xr.log_scale(), yr, x, plan, x_label, mark, layout),
+        (false, true) => draw_with(area, xr, yr.log_scale(), x, plan, x_label, mark, layout),
         (true, true) => draw_with(
             area,
             xr.log_scale(),
@@ -59,11 +61,13 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(
             x,
             plan,
             x_label,
+            mark,
             layout,
         ),
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn draw_with<DB, XS, YS>(
     area: &DrawingArea<DB, Shift>,
     xs: XS,
@@ -71,6 +75,7 @@ fn draw_with<DB, XS, YS>(
     x: &Axis,
     plan: &PanelPlan,
     x_label: &str,
+    mark: Option<&Mark>,
     layout: &Layout,
 ) -> Result<(), OutputError>
 where
@@ -175,6 +180,20 @@ where
                 }
             }
         }
+    }
+
+    if let Some(mark) = mark {
+        let (lo, hi) = (plan.y.lo, plan.y.hi);
+        let red = RED.stroke_width(width.max(2));
+        let legend_len = m.em(2.2) as i32;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(mark.x, lo), (mark.x, hi)],
+                red,
+            )))
+            .map_err(plot_err)?
+            .label(mark.label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + legend_len, y)], red));
     }
 
     // Close the frame, as report figures are: plotters draws only the left and bottom axes.

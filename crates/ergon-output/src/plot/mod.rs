@@ -36,6 +36,17 @@ pub struct PlotOptions {
     pub log_x: bool,
     /// Logarithmic y axis of [`plot`]; [`plot_panels`] uses each panel's own.
     pub log_y: bool,
+    /// A vertical line across every panel, listed in the legend (the time a run failed).
+    pub mark: Option<Mark>,
+}
+
+/// A vertical line at `x` with its legend entry, such as "failed at t = 1.25".
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mark {
+    /// Where the line is, on the x axis.
+    pub x: f64,
+    /// Its legend entry.
+    pub label: String,
 }
 
 impl Default for PlotOptions {
@@ -49,6 +60,7 @@ impl Default for PlotOptions {
             height: 600,
             log_x: false,
             log_y: false,
+            mark: None,
         }
     }
 }
@@ -154,12 +166,16 @@ pub fn plot_panels(
             )?;
             write_png(path, &pixels, size)
         }
-        Format::Svg => render(
-            SVGBackend::new(path, size).into_drawing_area(),
-            table,
-            panels,
-            opts,
-        ),
+        Format::Svg => {
+            let mut svg = String::new();
+            render(
+                SVGBackend::with_string(&mut svg, size).into_drawing_area(),
+                table,
+                panels,
+                opts,
+            )?;
+            crate::write_file(path, svg.as_bytes())
+        }
     }
 }
 
@@ -168,8 +184,10 @@ pub fn plot_panels(
 /// best; on the report figures, Paeth alone gives files within 1.5 % of that size in 60–70 %
 /// of the time (2.3–2.6 ms against 3.8 ms for a 900×1440 figure).
 fn write_png(path: &Path, pixels: &[u8], (width, height): (u32, u32)) -> Result<(), OutputError> {
-    let file = std::fs::File::create(path).map_err(|e| OutputError::io(path, e))?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    // Encoded in memory, then written as every output file is (a regular file replaced whole,
+    // a device written through).
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_compression(png::Compression::Fast);
@@ -181,7 +199,8 @@ fn write_png(path: &Path, pixels: &[u8], (width, height): (u32, u32)) -> Result<
     };
     let mut writer = encoder.write_header().map_err(encoding)?;
     writer.write_image_data(pixels).map_err(encoding)?;
-    writer.finish().map_err(encoding)
+    writer.finish().map_err(encoding)?;
+    crate::write_file(path, &bytes)
 }
 
 fn plot_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> OutputError {
@@ -284,10 +303,12 @@ fn render<DB: DrawingBackend>(
     let right = m.em(1.5);
     let plot_w = opts.width.saturating_sub(y_area + right + m.em(0.4));
     let x_ticks = (plot_w as f64 / (4.5 * m.font)).clamp(2.0, 10.0) as usize;
+    // The mark is inside the x range even when the rows end before it.
     let x_values = table
         .rows
         .iter()
-        .map(|r| r.first().copied().unwrap_or(f64::NAN));
+        .map(|r| r.first().copied().unwrap_or(f64::NAN))
+        .chain(opts.mark.as_ref().map(|m| m.x));
     let x = Axis::new(x_values, opts.log_x, false, x_ticks);
     let layout = Layout {
         metrics: m,
@@ -312,7 +333,7 @@ fn render<DB: DrawingBackend>(
         } else {
             rest.split_vertically(h)
         };
-        draw_panel(&area, &x, plan, &opts.x_label, &layout)?;
+        draw_panel(&area, &x, plan, &opts.x_label, opts.mark.as_ref(), &layout)?;
         rest = below;
     }
     root.present().map_err(plot_err)
