@@ -9,8 +9,8 @@ use crate::ParamsError;
 pub struct ParamFile {
     /// Overrides in file order (`("KG[1]", 40.0)`); a later line wins over an earlier one.
     pub overrides: Vec<(String, f64)>,
-    /// Where each override was written, index for index with `overrides` (the value's
-    /// place; for an array, each value's own).
+    /// Where each override was written, index for index with `overrides`: the name (for an
+    /// array given value by value, each value).
     pub override_places: Vec<Place>,
     /// `sim` settings in file order: `("stop", 2.0)`. The names are `start`, `stop`, `print`.
     pub sim: Vec<(String, f64)>,
@@ -135,14 +135,20 @@ pub fn parse_params(text: &str) -> Result<ParamFile, ParamsError> {
             places.push(place(shown));
         }
         match (index, nums.len()) {
-            (Some(k), 1) => out.overrides.push((format!("{base}[{k}]"), nums[0])),
+            (Some(k), 1) => {
+                out.overrides.push((format!("{base}[{k}]"), nums[0]));
+                out.override_places.push(place(name));
+            }
             (Some(_), _) => {
                 return Err(bad(
                     rhs.trim(),
                     format!("`{name}` is one element: give one value"),
                 ))
             }
-            (None, 1) => out.overrides.push((base.to_string(), nums[0])),
+            (None, 1) => {
+                out.overrides.push((base.to_string(), nums[0]));
+                out.override_places.push(place(name));
+            }
             (None, n) => {
                 out.arrays.push((base.to_string(), n, place(rhs.trim())));
                 out.overrides.extend(
@@ -150,9 +156,9 @@ pub fn parse_params(text: &str) -> Result<ParamFile, ParamsError> {
                         .enumerate()
                         .map(|(k, &v)| (format!("{base}[{}]", k + 1), v)),
                 );
+                out.override_places.extend(places);
             }
         }
-        out.override_places.extend(places);
     }
     Ok(out)
 }

@@ -267,12 +267,13 @@ impl SetRun<'_> {
         let flags = Given::from_flags(&self.args.solver.set, &self.args.times, None)?;
         given.overrides.extend(flags.overrides);
         given.origins.extend(flags.origins);
+        given.sim.extend(flags.sim);
         let opts = RunOptions {
             overrides: given.overrides.clone(),
             ..self.base.clone()
         };
         let (mut input, loaded) = input::load(&self.args.model, &opts.overrides)?;
-        input.origins = given.origins.clone();
+        input.given(&given);
         let mut model = loaded.model;
         self.check_targets(&model)?;
 

@@ -23,6 +23,8 @@ pub struct Input {
     /// Where each override of the run came from (a flag, a parameter file's line), index for
     /// index with the overrides given to the engine, so that an error about one names it.
     pub origins: Vec<Origin>,
+    /// Where each `sim` time given outside the model came from, in the order applied.
+    pub sim_origins: Vec<(String, Origin)>,
 }
 
 impl Input {
@@ -65,12 +67,32 @@ impl Input {
         }
     }
 
+    /// Remember where the values given outside the model came from, for the messages.
+    pub fn given(&mut self, given: &crate::params::Given) {
+        self.origins = given.origins.clone();
+        self.sim_origins = given
+            .sim
+            .iter()
+            .map(|(n, _, o)| (n.clone(), o.clone()))
+            .collect();
+    }
+
     /// An error about one override, reported where the override was written, when that is
-    /// not a `--set` flag (whose own wording the engine's message already has).
+    /// not a `--set` flag (whose own wording the engine's message already has); and an
+    /// error about a `sim` time given outside the model, reported where it was given.
     fn override_error(&self, e: &EngineError) -> Option<Exit> {
         let EngineError::Values(v) = e else {
             return None;
         };
+        if let ValuesError::BadSetting {
+            message,
+            span: None,
+            setting: Some(name),
+        } = v
+        {
+            let (_, origin) = self.sim_origins.iter().rev().find(|(n, _)| n == name)?;
+            return Some(origin.report(message, "this value"));
+        }
         let model = self.path.display();
         let (index, message) = match v {
             ValuesError::UnknownOverride { name, index, hint } => (
@@ -172,6 +194,7 @@ pub fn load(path: &Path, overrides: &[(String, f64)]) -> Result<(Input, Loaded),
                 text: String::from_utf8_lossy(e.as_bytes()).into_owned(),
                 deck: None,
                 origins: Vec::new(),
+                sim_origins: Vec::new(),
             };
             input.render(&result.diagnostics);
             return Err(Exit::INVALID);
@@ -186,6 +209,7 @@ pub fn load(path: &Path, overrides: &[(String, f64)]) -> Result<(Input, Loaded),
         text,
         deck: None,
         origins: Vec::new(),
+        sim_origins: Vec::new(),
     };
     let loaded = if is_deck(path, &input.text) {
         let result = ergon_deck::parse_deck(&input.text);

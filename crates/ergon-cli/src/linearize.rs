@@ -27,6 +27,7 @@ pub fn linearize(args: &LinearizeArgs) -> Result<(), Exit> {
     opts.overrides = given.overrides.clone();
     if let Some(at) = args.at {
         ergon_model::check_setting("stop", at).map_err(|m| {
+            let at = ergon_model::number_text(at);
             crate::report_error(&format!("--at {at}: {}", m.replace("`stop`", "the time")));
             Exit::INVALID
         })?;

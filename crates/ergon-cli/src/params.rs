@@ -83,7 +83,7 @@ impl Given {
             given.origins.push(Origin::Flag(format!("--set {s}")));
         }
         for (name, value) in times.given() {
-            let origin = Origin::Flag(format!("--{name} {value}"));
+            let origin = Origin::Flag(format!("--{name} {}", ergon_model::number_text(value)));
             ergon_model::check_setting(name, value).map_err(|m| origin.report(&m, "this value"))?;
             given.sim.push((name.to_string(), value, origin));
         }
@@ -261,7 +261,7 @@ pub fn set_sim(model: &mut Model, name: &str, value: f64) -> Result<(), String> 
 /// values given outside it.
 pub fn compile(path: &Path, backend: Backend, given: &Given) -> Result<(Input, Compiled), Exit> {
     let (mut input, loaded) = input::load(path, &given.overrides)?;
-    input.origins = given.origins.clone();
+    input.given(given);
     let mut model = loaded.model;
     given.apply(&mut model, path)?;
     let compiled = ergon_engine::compile(model, backend).map_err(|e| input.engine_error(&e))?;

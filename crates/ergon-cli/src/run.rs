@@ -19,7 +19,7 @@ pub fn run_options(s: &SolverArgs) -> Result<RunOptions, Exit> {
     for (name, v) in [("rtol", s.rtol), ("atol", s.atol), ("nmax", s.nmax)] {
         if let Some(v) = v {
             ergon_model::check_setting(name, v).map_err(|m| {
-                report_error(&format!("--{name} {v}: {m}"));
+                report_error(&format!("--{name} {}: {m}", ergon_model::number_text(v)));
                 Exit::INVALID
             })?;
         }
@@ -124,12 +124,22 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
         print_stats(&run);
     }
     // Why the rows end early, if they do: a failure, or Ctrl-C.
+    // The plot's legend shows the time to six digits, as `%g` does.
+    let short = |t: f64| {
+        NumberFormat::parse_printf("%.6g")
+            .map(|f| f.format(t))
+            .unwrap_or_else(|_| t.to_string())
+    };
     let cut = match (&run.failure, run.interrupted) {
-        (Some(f), _) => Some((f.t, f.message.clone(), format!("failed at t = {}", f.t))),
+        (Some(f), _) => Some((
+            f.t,
+            f.message.clone(),
+            format!("failed at t = {}", short(f.t)),
+        )),
         (None, Some(t)) => Some((
             t,
             format!("interrupted at t = {t}"),
-            format!("interrupted at t = {t}"),
+            format!("interrupted at t = {}", short(t)),
         )),
         (None, None) => None,
     };
@@ -151,21 +161,24 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
         let plotted = plot_run(p, &table, &title, &input, mark);
         result = crate::worst(result, plotted);
     }
-    let kept = |rows: usize| {
+    let kept = |when: &str| {
         let place = match &args.output {
             Some(out) => format!("; they are in `{}`, marked incomplete", out.display()),
             None => String::new(),
         };
-        format!("{rows} rows were computed{place}")
+        eprintln!(
+            "note: {} rows were computed before the {when}{place}",
+            run.rows.len()
+        );
     };
     if let Some(f) = &run.failure {
         report_error(&format!("the simulation failed: {}", f.message));
-        eprintln!("note: {} before the failure", kept(run.rows.len()));
+        kept("failure");
         return crate::worst(result, Err(Exit::FAILED));
     }
     if let Some(t) = run.interrupted {
         report_error(&format!("interrupted at t = {t}"));
-        eprintln!("note: {} before the interrupt", kept(run.rows.len()));
+        kept("interrupt");
         return crate::worst(result, Err(Exit::INTERRUPTED));
     }
     result

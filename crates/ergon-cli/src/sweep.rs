@@ -170,7 +170,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
         .map_err(|e| sweep_error(&e))?;
     let flag_request = request(args)?;
     let (mut input, loaded) = input::load(&args.model, &base.overrides)?;
-    input.origins = given.origins.clone();
+    input.given(&given);
     let mut model = loaded.model;
     given.apply(&mut model, &args.model)?;
     let specs = merge_specs(&model.sweeps, flag_specs);

@@ -658,6 +658,7 @@ impl Compiled {
                 return Err(ValuesError::BadSetting {
                     message: format!("unknown error measure `{e}`: use mixed, rel or abs"),
                     span: None,
+                    setting: Some("error"),
                 }
                 .into());
             }
@@ -675,6 +676,7 @@ impl Compiled {
                 ergon_model::check_setting(name, v).map_err(|message| ValuesError::BadSetting {
                     message,
                     span: None,
+                    setting: Some(name),
                 })?;
             }
         }

@@ -106,6 +106,9 @@ pub enum ValuesError {
         message: String,
         /// The setting's value in the source, if written there.
         span: Option<Span>,
+        /// The setting at fault (`"stop"`, `"print"`), so that a caller can point at a
+        /// setting given outside the model (a flag, a parameter file).
+        setting: Option<&'static str>,
     },
 }
 
@@ -269,14 +272,18 @@ impl Model {
     /// error none.
     pub fn sim_values(&self, params: &[f64]) -> Result<SimValues, ValuesError> {
         let get = |s: &Option<Setting>,
-                   name: &str|
+                   name: &'static str|
          -> Result<Option<(f64, Option<Span>)>, ValuesError> {
             let Some(s) = s else {
                 return Ok(None);
             };
             let span = (s.span != Span::default()).then_some(s.span);
             let v = self.constant(s.value, params, name, span)?;
-            check_setting(name, v).map_err(|message| ValuesError::BadSetting { message, span })?;
+            check_setting(name, v).map_err(|message| ValuesError::BadSetting {
+                message,
+                span,
+                setting: Some(name),
+            })?;
             Ok(Some((v, span)))
         };
         let start = get(&self.sim.start, "start")?;
@@ -289,7 +296,10 @@ impl Model {
         let t0 = start.map_or(0.0, |v| v.0);
         let t1 = stop.map_or(10.0, |v| v.0);
         if t1 <= t0 {
-            let span = stop.or(start).and_then(|v| v.1);
+            let (span, setting) = match (stop, start) {
+                (Some(v), _) => (v.1, "stop"),
+                (None, v) => (v.and_then(|v| v.1), "start"),
+            };
             return Err(ValuesError::BadSetting {
                 message: format!(
                     "the stop time {} is not after the start time {}",
@@ -297,6 +307,7 @@ impl Model {
                     number_text(t0)
                 ),
                 span,
+                setting: Some(setting),
             });
         }
         let dt = print.map_or((t1 - t0) / 100.0, |v| v.0);
@@ -312,6 +323,7 @@ impl Model {
                     number_text(MAX_PRINT_TIMES),
                 ),
                 span: print.and_then(|v| v.1),
+                setting: Some("print"),
             });
         }
         Ok(SimValues {

@@ -76,7 +76,9 @@ fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError>
 
 /// `summary.csv`: one row per case with `case`, the swept values (one column per swept
 /// name), `status` (ok, failed, stopped), `message`, `wall_s`, `steps`, `rhs_evals`, `t_end`
-/// (the time of the last computed row) and the value of each output at that row.
+/// (the time of the last computed row) and the value of each output at that row. An output
+/// whose name is already a column (a swept initial value `th` and the output `th`) is named
+/// `th_final`, so that every column name is its own.
 pub fn write_summary(
     path: &Path,
     swept: &[String],
@@ -86,7 +88,13 @@ pub fn write_summary(
     let mut header: Vec<String> = vec!["case".into()];
     header.extend(swept.iter().cloned());
     header.extend(["status", "message", "wall_s", "steps", "rhs_evals", "t_end"].map(String::from));
-    header.extend(outputs.iter().cloned());
+    for name in outputs {
+        let mut column = name.clone();
+        while header.contains(&column) {
+            column.push_str("_final");
+        }
+        header.push(column);
+    }
     let mut records = vec![header];
     for r in reports {
         let mut row = vec![r.case.number.to_string()];

@@ -118,6 +118,14 @@ pub enum ExprKind {
         /// The subscripts.
         indices: Vec<Expr>,
     },
+    /// `cross(r, v)[3]` (a `[` directly after a call's `)`): an element of the value of an
+    /// expression that is not a name.
+    Element {
+        /// The vector or matrix expression.
+        base: Box<Expr>,
+        /// The subscripts.
+        indices: Vec<Expr>,
+    },
     /// `[a, b, c]`: a vector, or a matrix when the items are vectors.
     Vector(Vec<Expr>),
     /// `x[i]'`: time derivatives of an indexed element (`arg` is an [`ExprKind::Index`]).

@@ -32,6 +32,11 @@ fn write_sexpr(e: &Expr, out: &mut String) -> fmt::Result {
             write!(out, "(index {}", ident.name)?;
             write_args(indices, out)?;
         }
+        ExprKind::Element { base, indices } => {
+            out.push_str("(element ");
+            write_sexpr(base, out)?;
+            write_args(indices, out)?;
+        }
         ExprKind::Vector(items) => {
             out.push_str("(vec");
             write_args(items, out)?;
@@ -133,6 +138,12 @@ impl Display for Expr {
             }
             ExprKind::Index { ident, indices } => {
                 write!(f, "{}[", ident.name)?;
+                comma_list(f, indices)?;
+                f.write_char(']')
+            }
+            ExprKind::Element { base, indices } => {
+                // The base is a call, printed without parentheses, so the `[` stays adjacent.
+                write!(f, "{base}[")?;
                 comma_list(f, indices)?;
                 f.write_char(']')
             }

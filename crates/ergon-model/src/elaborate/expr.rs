@@ -129,6 +129,7 @@ impl Elaborator<'_> {
                     None
                 }
             },
+            ExprKind::Element { base, indices } => self.element_value(base, indices, ctx),
             ExprKind::Vector(items) => self.vector_literal(items, e.span, ctx),
             ExprKind::For { .. } => {
                 self.error(
@@ -328,6 +329,10 @@ fn names_in(e: &Expr, out: &mut HashSet<String>) {
             indices.iter().for_each(|i| names_in(i, out));
         }
         ExprKind::Vector(items) => items.iter().for_each(|i| names_in(i, out)),
+        ExprKind::Element { base, indices } => {
+            names_in(base, out);
+            indices.iter().for_each(|i| names_in(i, out));
+        }
         ExprKind::Deriv { arg, .. } | ExprKind::Unary { arg, .. } => names_in(arg, out),
         ExprKind::For { body, loops } => {
             names_in(body, out);

@@ -147,6 +147,52 @@ impl Elaborator<'_> {
         self.family_value(f, &idx, primes, span, ctx)
     }
 
+    /// `cross(r, v)[3]`: the elements of a call's value at the given subscripts (fewer
+    /// subscripts than dimensions give a row, as for a family).
+    pub(super) fn element_value(&mut self, base: &Expr, indices: &[Expr], ctx: Ctx) -> Option<Val> {
+        let v = self.value(base, ctx)?;
+        let mut idx = Vec::with_capacity(indices.len());
+        for i in indices {
+            idx.push(self.int_const(i, "a subscript")?);
+        }
+        let text = self.source.get(base.span.range()).unwrap_or("").to_string();
+        if idx.len() > v.dims.len() {
+            let shape = v.shape_text();
+            let n = v.dims.len();
+            self.error(
+                base.span,
+                format!(
+                    "`{text}` is {shape}: it takes {n} {}, but {} {} given",
+                    if n == 1 { "index" } else { "indices" },
+                    idx.len(),
+                    if idx.len() == 1 { "was" } else { "were" }
+                ),
+                format!("this is {shape}"),
+            );
+            return None;
+        }
+        let rest: Vec<(i64, i64)> = v.dims[idx.len()..].to_vec();
+        let rest_len: usize = rest.iter().map(|&d| range_len(d)).product();
+        let mut offset = 0usize;
+        for (k, (&i, e)) in idx.iter().zip(indices).enumerate() {
+            let (lo, hi) = v.dims[k];
+            if i < lo || i > hi {
+                self.error(
+                    e.span,
+                    format!("index {i} is out of range: `{text}` runs over {lo}..{hi}"),
+                    "out of range",
+                );
+                return None;
+            }
+            offset = offset * range_len((lo, hi)) + usize::try_from(i - lo).unwrap_or(0);
+        }
+        let start = offset * rest_len;
+        Some(Val {
+            dims: rest,
+            elems: v.elems.get(start..start + rest_len)?.to_vec(),
+        })
+    }
+
     /// `[a, b, c]`, `[[..], [..]]`, `[EXPR for i in 1..n]`.
     pub(super) fn vector_literal(&mut self, items: &[Expr], span: Span, ctx: Ctx) -> Option<Val> {
         if items.is_empty() {

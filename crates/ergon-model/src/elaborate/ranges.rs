@@ -78,10 +78,23 @@ impl Elaborator<'_> {
             );
             return None;
         }
-        if v.fract() != 0.0 || v.abs() > 1e9 {
+        if v.abs() > 1e9 {
+            // Not `{v}`: past 2^53 the number read is not the one written.
             self.error(
                 e.span,
-                format!("{what} must be a whole number, but `{text}` is {v}"),
+                format!("{what} must be a whole number from -1e9 to 1e9, but `{text}` is beyond"),
+                "too large",
+            )
+            .help = Some("ranges and subscripts are integers, such as `1..n` or `x[i+1]`".into());
+            return None;
+        }
+        if v.fract() != 0.0 {
+            self.error(
+                e.span,
+                format!(
+                    "{what} must be a whole number, but `{text}` is {}",
+                    crate::number_text(v)
+                ),
                 "not a whole number",
             )
             .help = Some("ranges and subscripts are integers, such as `1..n` or `x[i+1]`".into());

@@ -183,17 +183,23 @@ where
     }
 
     if let Some(mark) = mark {
+        // Black and dashed: no curve is drawn so (the series cycle through colours).
         let (lo, hi) = (plan.y.lo, plan.y.hi);
-        let red = RED.stroke_width(width.max(2));
+        let pen = BLACK.stroke_width(width.max(2));
+        let (on, off) = (4 * width.max(2), 3 * width.max(2));
         let legend_len = m.em(2.2) as i32;
         chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(mark.x, lo), (mark.x, hi)],
-                red,
-            )))
+            .draw_series(DashedLineSeries::new(
+                [(mark.x, lo), (mark.x, hi)],
+                on,
+                off,
+                pen,
+            ))
             .map_err(plot_err)?
             .label(mark.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + legend_len, y)], red));
+            .legend(move |(x, y)| {
+                DashedPathElement::new(vec![(x, y), (x + legend_len, y)], on, off, pen)
+            });
     }
 
     // Close the frame, as report figures are: plotters draws only the left and bottom axes.

@@ -272,10 +272,25 @@ impl Parser<'_> {
             self.depth += 1;
             self.advance();
             let (args, close) = self.list(Tok::RParen, open)?;
-            return Ok(Expr {
+            let mut call = Expr {
                 span: ident.span.to(close),
                 kind: ExprKind::Call { func: ident, args },
-            });
+            };
+            // `cross(r, v)[3]`, `rot("z", a)[1, 2]`: elements of the call's value.
+            while self.at(&Tok::LBracket) && self.tok.span.start == call.span.end {
+                let open = self.tok.span;
+                self.depth += 1;
+                self.advance();
+                let (indices, close) = self.list(Tok::RBracket, open)?;
+                call = Expr {
+                    span: call.span.to(close),
+                    kind: ExprKind::Element {
+                        base: Box::new(call),
+                        indices,
+                    },
+                };
+            }
+            return Ok(call);
         }
         if self.at(&Tok::LBracket) && adjacent {
             let open = self.tok.span;
