@@ -134,6 +134,7 @@ pub fn plot_group(
     base: f64,
     interval: f64,
     ended_early: bool,
+    mark: Option<&ergon_output::Mark>,
 ) -> Result<(), String> {
     let g = group.number;
     let index = |c: &str| {
@@ -172,8 +173,10 @@ pub fn plot_group(
             p
         })
         .collect();
+    let cut = mark.map_or(String::new(), |m| format!(" (incomplete: {})", m.label));
     let opts = PlotOptions {
-        title: format!("{title}: group {g}, {}", group.title),
+        title: format!("{title}: group {g}, {}{cut}", group.title),
+        mark: mark.cloned(),
         x_label: "t (s)".into(),
         width: 900,
         height: (240 * panels.len() as u32).clamp(400, 2400),

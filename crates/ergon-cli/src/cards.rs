@@ -515,6 +515,18 @@ impl SetRun<'_> {
                 (Some(r), _) => Some(r.as_str()),
                 _ => None,
             };
+            // The plots of a case cut short say so, with a line where it ended.
+            let mark = match (failure, report.run.as_ref().and_then(|r| r.interrupted)) {
+                (Some((t, _)), _) if t.is_finite() => Some(ergon_output::Mark {
+                    x: t,
+                    label: format!("failed at t = {t:.4}"),
+                }),
+                (None, Some(t)) => Some(ergon_output::Mark {
+                    x: t,
+                    label: format!("interrupted at t = {t:.4}"),
+                }),
+                _ => None,
+            };
             if let Err(e) = ergon_sweep::write_case_csv(&self.dir.join(&file), &printed, incomplete)
             {
                 errors.push(format!("cannot write `{file}`: {e}"));
@@ -532,6 +544,7 @@ impl SetRun<'_> {
                     base_iv,
                     plot_iv,
                     ended_early,
+                    mark.as_ref(),
                 ) {
                     errors.push(format!("cannot draw `{}`: {e}", path.display()));
                 }

@@ -155,7 +155,14 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
     }
     if let Some(p) = &args.plot {
         let mark = cut.as_ref().map(|(t, _, label)| ergon_output::Mark {
-            x: *t,
+            // A failure before any step (bad settings) has no time: the line is at the end.
+            x: if t.is_finite() {
+                *t
+            } else {
+                table.rows.last().map_or(0.0, |r| {
+                    r[time_column(&input).min(r.len().saturating_sub(1))]
+                })
+            },
             label: label.clone(),
         });
         let plotted = plot_run(p, &table, &title, &input, mark);
