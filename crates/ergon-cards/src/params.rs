@@ -198,11 +198,12 @@ mod tests {
             p.sim,
             vec![("start".to_string(), 0.0), ("stop".to_string(), 2.5)]
         );
+        // A name's place for one value; each value's own in an array.
         assert_eq!(p.override_places.len(), p.overrides.len());
         let at = |i: usize| (p.override_places[i].line, p.override_places[i].column);
         assert_eq!(
             [at(0), at(1), at(3), at(4)],
-            [(2, 6), (3, 6), (3, 13), (4, 9)]
+            [(2, 1), (3, 6), (3, 13), (4, 1)]
         );
         assert_eq!(
             p.arrays,

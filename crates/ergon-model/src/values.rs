@@ -312,7 +312,7 @@ impl Model {
         }
         let dt = print.map_or((t1 - t0) / 100.0, |v| v.0);
         let times = (t1 - t0) / dt;
-        if !(times <= MAX_PRINT_TIMES) {
+        if times.is_nan() || times > MAX_PRINT_TIMES {
             return Err(ValuesError::BadSetting {
                 message: format!(
                     "the print interval {} gives {} print times from {} to {}, more than the limit of {}",
