@@ -34,7 +34,7 @@ impl Elaborator<'_> {
     /// One event, with the loop variables bound to their current values.
     fn event(&mut self, w: &When, span: Span) -> Option<Event> {
         let cond = &w.condition;
-        let c = self.expr(cond, Ctx::Dynamic)?;
+        let c = self.expr(cond, Ctx::Event)?;
         if !self.is_bool(cond) {
             self.error(
                 cond.span,
@@ -97,7 +97,7 @@ impl Elaborator<'_> {
                         .push(super::label(first, "first here"));
                         return None;
                     }
-                    let v = self.expr(&item.value, Ctx::Dynamic)?;
+                    let v = self.expr(&item.value, Ctx::Event)?;
                     if !self.numeric(&item.value, "`set`") {
                         return None;
                     }

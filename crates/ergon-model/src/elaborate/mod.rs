@@ -97,6 +97,9 @@ enum Ctx {
     Dynamic,
     /// Outputs may also use the energies.
     Output,
+    /// Event conditions and `set` values may also use the energies: they are elaborated
+    /// after every energy statement.
+    Event,
 }
 
 struct Elaborator<'a> {

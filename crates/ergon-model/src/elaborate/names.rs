@@ -190,10 +190,10 @@ impl Elaborator<'_> {
         if !matches!(name, "T" | "V" | "D" | "L" | "P") {
             return None;
         }
-        if ctx != Ctx::Output {
+        if !matches!(ctx, Ctx::Output | Ctx::Event) {
             self.error(
                 span,
-                format!("`{name}` may be used only in the output list"),
+                format!("`{name}` may be used only in the output list and in events"),
                 "an energy",
             )
             .help = Some(

@@ -223,6 +223,9 @@ impl Elaborator<'_> {
         let mut init_stmts = Vec::new();
         let mut events = Vec::new();
         let (mut sweeps, mut response) = (Vec::new(), None);
+        // Events may use the energies (`when T > Emax: ...`), so they wait for every energy
+        // statement, in their own order.
+        let mut whens = Vec::new();
         for stmt in &module.stmts {
             match &stmt.kind {
                 StmtKind::Energy { kind, value } => {
@@ -253,10 +256,13 @@ impl Elaborator<'_> {
                 StmtKind::OutputFor(item) => output_stmts.push(OutputStmt::Loop(item)),
                 StmtKind::State(items) => self.state_rates(items),
                 StmtKind::Init(init) => init_stmts.push((init, stmt.span)),
-                StmtKind::When(w) => self.when_stmt(w, stmt.span, &mut events),
+                StmtKind::When(w) => whens.push((w, stmt.span)),
                 StmtKind::Sweep(s) => self.sweep_stmt(s, stmt.span, &mut sweeps, &mut response),
                 _ => {}
             }
+        }
+        for (w, span) in whens {
+            self.when_stmt(w, span, &mut events);
         }
         Statements {
             forces,
