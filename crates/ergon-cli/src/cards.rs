@@ -100,6 +100,9 @@ pub fn run_cards(args: &RunArgs, cards: &Path) -> Result<(), Exit> {
         inputs.push(("the parameter file", p.as_path()));
     }
     crate::outputs::guard(&inputs, &[("-o", args.output.as_deref())])?;
+    if let Some(dir) = &args.output {
+        crate::outputs::guard_dir(&inputs, "-o", dir, &crate::outputs::written_in_case_dir)?;
+    }
     let ltext = read_text(&lpath)?;
     let layout = ergon_cards::parse_layout(&ltext).map_err(|e| {
         render_at(&lpath, &ltext, e.line, None, &e.why, "in this line", None);

@@ -107,3 +107,38 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Exit> {
         Exit::INVALID
     })
 }
+
+/// Refuse an output directory (`-o DIR` of `sweep` and `run --cards`) where one of `inputs`
+/// has a name the command writes there (`writes`: `summary.csv`, `case_001.csv`, ...).
+pub fn guard_dir(
+    inputs: &[(&str, &Path)],
+    flag: &str,
+    dir: &Path,
+    writes: &dyn Fn(&str) -> bool,
+) -> Result<(), Exit> {
+    let Ok(dir_real) = std::fs::canonicalize(dir) else {
+        // A directory not made yet holds no input.
+        return Ok(());
+    };
+    for &(what, input) in inputs {
+        let Ok(real) = std::fs::canonicalize(input) else {
+            continue;
+        };
+        let name = real.file_name().map(|n| n.to_string_lossy().into_owned());
+        if real.parent() == Some(dir_real.as_path()) && name.as_deref().is_some_and(writes) {
+            report_error(&format!(
+                "{flag} `{}` would hold a file named as {what} `{}`, which would be replaced; choose another directory",
+                dir.display(),
+                input.display()
+            ));
+            return Err(Exit::INVALID);
+        }
+    }
+    Ok(())
+}
+
+/// The names of the files `ergon sweep` and `ergon run --cards` write in their directory.
+pub fn written_in_case_dir(name: &str) -> bool {
+    matches!(name, "summary.csv" | "frequency_response.csv" | "bode.png")
+        || (name.starts_with("case_") && (name.ends_with(".csv") || name.ends_with(".png")))
+}

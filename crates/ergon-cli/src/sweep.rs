@@ -233,6 +233,12 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
                 .unwrap_or_else(|| "ergon".into())
         )),
     };
+    crate::outputs::guard_dir(
+        &[("the model", args.model.as_path())],
+        "-o",
+        &dir,
+        &crate::outputs::written_in_case_dir,
+    )?;
     ergon_sweep::create_dir(&dir).map_err(|e| sweep_error(&e))?;
     crate::interrupt::check()?;
 
