@@ -38,27 +38,7 @@ fn ctrl_c_keeps_the_rows_marked_incomplete_and_exits_130() {
         .spawn()
         .unwrap();
     // Well into the run (the model compiles in milliseconds), then Ctrl-C.
-    std::thread::sleep(Duration::from_millis(1500));
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "the run ended by itself"
-    );
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let deadline = Instant::now() + Duration::from_secs(60);
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            panic!("the run did not stop within 60 s of Ctrl-C");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let status = interrupt(&mut child, Duration::from_millis(1500));
     let err = std::io::read_to_string(child.stderr.take().unwrap()).unwrap();
     assert_eq!(status.code(), Some(130), "{err}");
     assert!(err.contains("error: interrupted at t = "), "{err}");
@@ -82,6 +62,63 @@ fn ctrl_c_keeps_the_rows_marked_incomplete_and_exits_130() {
         .unwrap();
     assert_eq!(t_last, (rows.len() - 1) as f64);
     assert!(last.ends_with(&format!("t = {t_last}")), "{last}");
+}
+
+/// Send Ctrl-C to `child` after `after` and wait (at most 60 s) for it to end.
+fn interrupt(child: &mut std::process::Child, after: Duration) -> std::process::ExitStatus {
+    std::thread::sleep(after);
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended by itself"
+    );
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return s;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("the run did not stop within 60 s of Ctrl-C");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn ctrl_c_during_a_sweep_marks_the_cases_cut_short_and_exits_130() {
+    let dir = scratch("sigint-sweep");
+    std::fs::write(dir.join("long.erg"), LONG).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ergon"))
+        .args([
+            "sweep", "long.erg", "--param", "k=1,2", "-j", "2", "-o", "out",
+        ])
+        .current_dir(&dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = interrupt(&mut child, Duration::from_millis(1500));
+    let err = std::io::read_to_string(child.stderr.take().unwrap()).unwrap();
+    assert_eq!(status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted: 2 cases cut short"), "{err}");
+    for case in ["case_001.csv", "case_002.csv"] {
+        let csv = lines(&dir.join("out").join(case));
+        let last = csv.last().unwrap();
+        assert!(
+            last.starts_with("# incomplete: interrupted at t = "),
+            "{case}: {last}"
+        );
+    }
+    let summary = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
+    assert_eq!(
+        summary.matches(",failed,interrupted at t = ").count(),
+        2,
+        "{summary}"
+    );
 }
 
 #[test]
