@@ -40,37 +40,38 @@ fn io(path: &Path, kind: std::io::ErrorKind, what: &str) -> OutputError {
     OutputError::io(path, std::io::Error::new(kind, what.to_string()))
 }
 
-/// Follow the symbolic links at `path` and tell how the file there is to be written.
+/// Follow the symbolic links at `path` and tell how the file there is to be written. What
+/// exists is asked of the kernel, which follows every link (also `/dev/stdout`'s, which name
+/// no path); only a link to a file not made yet is followed here, to the file it names.
 pub fn output_target(path: &Path) -> Result<OutputTarget, OutputError> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => Err(io(path, std::io::ErrorKind::InvalidInput, "is a directory")),
+        Ok(m) if m.is_file() => {
+            let end = std::fs::canonicalize(path).map_err(|e| OutputError::io(path, e))?;
+            Ok(OutputTarget::Replace(end))
+        }
+        Ok(_) => Ok(OutputTarget::Through(path.to_path_buf())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => dangling(path),
+        Err(e) => Err(OutputError::io(path, e)),
+    }
+}
+
+/// The file a path that does not exist yet names: the end of its links (a link may name a
+/// file to be made).
+fn dangling(path: &Path) -> Result<OutputTarget, OutputError> {
     let mut current = path.to_path_buf();
     for _ in 0..MAX_LINKS {
-        let meta = match std::fs::symlink_metadata(&current) {
-            Ok(m) => m,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                return Ok(OutputTarget::Replace(current))
+        match std::fs::symlink_metadata(&current) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link =
+                    std::fs::read_link(&current).map_err(|e| OutputError::io(&current, e))?;
+                current = match current.parent() {
+                    Some(dir) if link.is_relative() => dir.join(link),
+                    _ => link,
+                };
             }
-            Err(e) => return Err(OutputError::io(&current, e)),
-        };
-        let kind = meta.file_type();
-        if kind.is_symlink() {
-            let link = std::fs::read_link(&current).map_err(|e| OutputError::io(&current, e))?;
-            current = match current.parent() {
-                Some(dir) if link.is_relative() => dir.join(link),
-                _ => link,
-            };
-            continue;
+            _ => return Ok(OutputTarget::Replace(current)),
         }
-        if kind.is_dir() {
-            return Err(io(
-                &current,
-                std::io::ErrorKind::InvalidInput,
-                "is a directory",
-            ));
-        }
-        if kind.is_file() {
-            return Ok(OutputTarget::Replace(current));
-        }
-        return Ok(OutputTarget::Through(current));
     }
     Err(io(
         path,

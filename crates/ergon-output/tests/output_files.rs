@@ -42,13 +42,19 @@ fn a_symbolic_link_is_followed_and_stays_a_link() {
         OutputTarget::Replace(dir.join("sub/real.txt"))
     );
     write_file(&link, b"through the link").unwrap();
+    // Now that the file exists, the link leads to it, and it is replaced there.
+    assert_eq!(
+        output_target(&link).unwrap(),
+        OutputTarget::Replace(std::fs::canonicalize(dir.join("sub/real.txt")).unwrap())
+    );
+    write_file(&link, b"again").unwrap();
     assert!(std::fs::symlink_metadata(&link)
         .unwrap()
         .file_type()
         .is_symlink());
     assert_eq!(
         std::fs::read_to_string(dir.join("sub/real.txt")).unwrap(),
-        "through the link"
+        "again"
     );
     assert_eq!(names(&dir.join("sub")), ["real.txt"]);
 }
@@ -97,5 +103,8 @@ fn a_directory_is_refused_and_links_that_loop_are_an_error() {
     std::os::unix::fs::symlink("b", dir.join("a")).unwrap();
     std::os::unix::fs::symlink("a", dir.join("b")).unwrap();
     let e = write_file(&dir.join("a"), b"x").unwrap_err();
-    assert!(e.to_string().contains("too many levels"), "{e}");
+    assert!(
+        e.to_string().to_lowercase().contains("too many levels"),
+        "{e}"
+    );
 }
