@@ -805,7 +805,7 @@ impl Compiled {
             names
                 .iter()
                 .zip(y)
-                .map(|(n, v)| format!("{n} = {v}"))
+                .map(|(n, v)| format!("{n} = {}", ergon_model::number_text(*v)))
                 .collect::<Vec<_>>()
                 .join(", ")
         };
