@@ -107,67 +107,8 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
     if !args.quiet {
         result = crate::with_stdout(|out| ergon_output::write_listing(out, &table, &format));
     }
-    for w in &run.warnings {
-        eprintln!("{}", warning_line(w));
-    }
-    if let Some((at, message)) = &run.stopped {
-        // A stop is the model's own ending (DDTS aborts a case this way), not a failure.
-        eprintln!("note: stopped at t = {at}: {message}");
-    }
-    if let Some(at) = run.stats.stiff_switch_at {
-        eprintln!("note: the problem became stiff at t = {at}; continued with rodas");
-    }
-    if run.stats.jacobian_fd {
-        eprintln!("note: the Jacobian was formed by finite differences");
-    }
-    if args.stats {
-        print_stats(&run);
-    }
-    // Why the rows end early, if they do: a failure, or Ctrl-C.
-    // The plot's legend shows the time to six digits, as `%g` does.
-    let short = |t: f64| {
-        NumberFormat::parse_printf("%.6g")
-            .map(|f| f.format(t))
-            .unwrap_or_else(|_| t.to_string())
-    };
-    let cut = match (&run.failure, run.interrupted) {
-        (Some(f), _) => Some((
-            f.t,
-            f.message.clone(),
-            format!("failed at t = {}", short(f.t)),
-        )),
-        (None, Some(t)) => Some((
-            t,
-            format!("interrupted at t = {t}"),
-            format!("interrupted at t = {}", short(t)),
-        )),
-        (None, None) => None,
-    };
-    if let Some(out) = &args.output {
-        let written = match &cut {
-            None => ergon_output::write_csv(out, &table),
-            Some((_, reason, _)) => write_incomplete(out, &table, reason),
-        };
-        if let Err(e) = written {
-            report_error(&format!("cannot write `{}`: {e}", out.display()));
-            result = crate::worst(result, Err(Exit::INVALID));
-        }
-    }
-    if let Some(p) = &args.plot {
-        let mark = cut.as_ref().map(|(t, _, label)| ergon_output::Mark {
-            // A failure before any step (bad settings) has no time: the line is at the end.
-            x: if t.is_finite() {
-                *t
-            } else {
-                table.rows.last().map_or(0.0, |r| {
-                    r[time_column(&input).min(r.len().saturating_sub(1))]
-                })
-            },
-            label: label.clone(),
-        });
-        let plotted = plot_run(p, &table, &title, &input, mark);
-        result = crate::worst(result, plotted);
-    }
+    report_notes(&run, args.stats);
+    result = crate::worst(result, write_files(args, &run, &table, &title, &input));
     let kept = |when: &str| {
         let place = match &args.output {
             Some(out) => format!("; they are in `{}`, marked incomplete", out.display()),
@@ -187,6 +128,82 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
         report_error(&format!("interrupted at t = {t}"));
         kept("interrupt");
         return crate::worst(result, Err(Exit::INTERRUPTED));
+    }
+    result
+}
+
+/// The run's warnings and notes on stderr, and `--stats`.
+fn report_notes(run: &Run, stats: bool) {
+    for w in &run.warnings {
+        eprintln!("{}", warning_line(w));
+    }
+    if let Some((at, message)) = &run.stopped {
+        // A stop is the model's own ending (DDTS aborts a case this way), not a failure.
+        eprintln!("note: stopped at t = {at}: {message}");
+    }
+    if let Some(at) = run.stats.stiff_switch_at {
+        eprintln!("note: the problem became stiff at t = {at}; continued with rodas");
+    }
+    if run.stats.jacobian_fd {
+        eprintln!("note: the Jacobian was formed by finite differences");
+    }
+    if stats {
+        print_stats(run);
+    }
+}
+
+/// `-o` and `--plot`: a run cut short (a failure, Ctrl-C) gives a CSV ending with its
+/// `# incomplete:` line and a plot marked in its title and at the time it ended.
+fn write_files(
+    args: &RunArgs,
+    run: &Run,
+    table: &Table,
+    title: &str,
+    input: &Input,
+) -> Result<(), Exit> {
+    // The plot's legend shows the time to six digits, as `%g` does.
+    let short = |t: f64| {
+        NumberFormat::parse_printf("%.6g")
+            .map(|f| f.format(t))
+            .unwrap_or_else(|_| t.to_string())
+    };
+    let cut = match (&run.failure, run.interrupted) {
+        (Some(f), _) => Some((
+            f.t,
+            f.message.clone(),
+            format!("failed at t = {}", short(f.t)),
+        )),
+        (None, Some(t)) => Some((
+            t,
+            format!("interrupted at t = {t}"),
+            format!("interrupted at t = {}", short(t)),
+        )),
+        (None, None) => None,
+    };
+    let mut result = Ok(());
+    if let Some(out) = &args.output {
+        let written = match &cut {
+            None => ergon_output::write_csv(out, table),
+            Some((_, reason, _)) => write_incomplete(out, table, reason),
+        };
+        if let Err(e) = written {
+            report_error(&format!("cannot write `{}`: {e}", out.display()));
+            result = Err(Exit::INVALID);
+        }
+    }
+    if let Some(p) = &args.plot {
+        let mark = cut.as_ref().map(|(t, _, label)| ergon_output::Mark {
+            // A failure before any step (bad settings) has no time: the line is at the end.
+            x: if t.is_finite() {
+                *t
+            } else {
+                table.rows.last().map_or(0.0, |r| {
+                    r[time_column(input).min(r.len().saturating_sub(1))]
+                })
+            },
+            label: label.clone(),
+        });
+        result = crate::worst(result, plot_run(p, table, title, input, mark));
     }
     result
 }
