@@ -14,7 +14,10 @@ use crate::node::{ExprId, Node};
 use crate::pool::{Pool, ONE, ZERO};
 
 impl Pool {
-    /// `∂e/∂x` for every `x` in `xs` (symbols), equal in value to [`Pool::diff`] of each.
+    /// `∂e/∂x` for every `x` in `xs` (symbols), equal in value to [`Pool::diff`] of each
+    /// wherever every subexpression of `e` is finite. Where a branch that `if`, `min` or
+    /// `max` does not select is infinite or NaN, reverse mode multiplies its partial by a
+    /// zero selector (NaN), while `diff` selects around it.
     ///
     /// ```
     /// use ergon_sym::Pool;

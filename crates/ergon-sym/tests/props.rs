@@ -8,7 +8,7 @@
 
 use std::cell::Cell;
 
-use ergon_sym::{CmpOp, ExprId, Func, FxHashMap, Pool, TimeDerivative};
+use ergon_sym::{CmpOp, ExprId, Func, FxHashMap, Node, Pool, TimeDerivative};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 
@@ -196,6 +196,15 @@ fn b2f(b: bool) -> f64 {
 
 /// Direct f64 evaluation of the uncanonicalized tree; `scale` collects the largest magnitude
 /// of any intermediate value, which bounds the rounding error of reassociation.
+/// Poisons the case (an infinite `scale`) when `x` is within rounding of `edge` without being
+/// it: which side of a switch such a value falls on is decided by the order of the floating
+/// operations, which canonical forms change.
+fn on_edge(x: f64, edge: f64, scale: &mut f64) {
+    if x != edge && (x - edge).abs() <= 1e-12 * (1.0 + x.abs()) {
+        *scale = f64::INFINITY;
+    }
+}
+
 fn direct(r: &R, v: &[f64; NSYM], scale: &mut f64) -> f64 {
     let mut d = |x: &R| direct(x, v, scale);
     let out = match r {
@@ -209,7 +218,15 @@ fn direct(r: &R, v: &[f64; NSYM], scale: &mut f64) -> f64 {
         R::Div(a, c) => d(a) / d(c),
         R::Powi(a, n) => d(a).powi(*n as i32),
         R::PowPos(a, c) => (d(a).powi(2) + 0.5).powf(d(c)),
-        R::Sqrt(a) => d(a).sqrt(),
+        R::Sqrt(a) => {
+            let a = d(a);
+            // At the edge of its domain, rounding decides between 0 and NaN (a canonical form
+            // of `max(x, 0) - x` may leave -1e-17): such a case is poisoned and skipped.
+            if a.abs() < 1e-12 {
+                *scale = f64::INFINITY;
+            }
+            a.sqrt()
+        }
         R::Un(f, a) => {
             let a = d(a);
             match f {
@@ -221,7 +238,10 @@ fn direct(r: &R, v: &[f64; NSYM], scale: &mut f64) -> f64 {
                 Func::Atan => a.atan(),
                 Func::Tanh => a.tanh(),
                 Func::Abs => a.abs(),
-                Func::Aint => a.trunc(),
+                Func::Aint => {
+                    on_edge(a, a.round(), scale);
+                    a.trunc()
+                }
                 _ => unreachable!(),
             }
         }
@@ -236,6 +256,7 @@ fn direct(r: &R, v: &[f64; NSYM], scale: &mut f64) -> f64 {
                 }
                 Func::Atan2 => a.atan2(c),
                 _ => {
+                    on_edge(c, 0.0, scale);
                     if c >= 0.0 {
                         a.abs()
                     } else {
@@ -266,6 +287,11 @@ fn direct(r: &R, v: &[f64; NSYM], scale: &mut f64) -> f64 {
         }
         R::Cmp(o, a, c) => {
             let (a, c) = (d(a), d(c));
+            // A tie within rounding (`(x + 1) - 1 >= x`) is decided by the order of the
+            // operations, which canonical forms change: poisoned and skipped.
+            if (a - c).abs() <= 1e-12 * (1.0 + a.abs() + c.abs()) {
+                *scale = f64::INFINITY;
+            }
             b2f(match o {
                 CmpOp::Lt => a < c,
                 CmpOp::Le => a <= c,
@@ -277,15 +303,24 @@ fn direct(r: &R, v: &[f64; NSYM], scale: &mut f64) -> f64 {
         }
         R::And(a, c) => {
             let (a, c) = (d(a), d(c));
+            on_edge(a, 0.0, scale);
+            on_edge(c, 0.0, scale);
             b2f(a != 0.0 && c != 0.0)
         }
         R::Or(a, c) => {
             let (a, c) = (d(a), d(c));
+            on_edge(a, 0.0, scale);
+            on_edge(c, 0.0, scale);
             b2f(a != 0.0 || c != 0.0)
         }
-        R::Not(a) => b2f(d(a) == 0.0),
+        R::Not(a) => {
+            let a = d(a);
+            on_edge(a, 0.0, scale);
+            b2f(a == 0.0)
+        }
         R::If(c, a, e) => {
             let (c, a, e) = (d(c), d(a), d(e));
+            on_edge(c, 0.0, scale);
             if c != 0.0 {
                 a
             } else {
@@ -301,6 +336,58 @@ fn direct(r: &R, v: &[f64; NSYM], scale: &mut f64) -> f64 {
         *scale = f64::INFINITY;
     }
     out
+}
+
+/// The discrete choices the tree makes at `v`: the integer part of each `aint`, the side of
+/// each `abs`, `sign`, comparison and `if`, the argument each `min`/`max` selects. A smooth
+/// stretch of a path is one along which they do not change.
+fn pieces(r: &R, v: &[f64; NSYM], out: &mut Vec<f64>) {
+    let mut s = 0.0;
+    let mut val = |x: &R| direct(x, v, &mut s);
+    match r {
+        R::Int(_) | R::Rat(..) | R::Float(_) | R::Sym(_) => {}
+        R::Add(a, c) | R::Sub(a, c) | R::Mul(a, c) | R::Div(a, c) | R::PowPos(a, c) => {
+            pieces(a, v, out);
+            pieces(c, v, out);
+        }
+        R::Powi(a, _) | R::Sqrt(a) | R::Not(a) => pieces(a, v, out),
+        R::Un(f, a) => {
+            match f {
+                Func::Aint => out.push(val(a).trunc()),
+                Func::Abs => out.push(val(a).signum()),
+                _ => {}
+            }
+            pieces(a, v, out);
+        }
+        R::Bin(f, a, c) => {
+            if *f != Func::Atan2 {
+                out.push(b2f(val(c) >= 0.0));
+            }
+            pieces(a, v, out);
+            pieces(c, v, out);
+        }
+        R::MinMax(_, xs) => {
+            let vals: Vec<f64> = xs.iter().map(&mut val).collect();
+            let pick = direct(r, v, &mut s);
+            out.push(vals.iter().position(|&x| x == pick).unwrap_or(usize::MAX) as f64);
+            for x in xs {
+                pieces(x, v, out);
+            }
+        }
+        R::Cmp(..) | R::And(..) | R::Or(..) => {
+            out.push(val(r));
+            if let R::Cmp(_, a, c) | R::And(a, c) | R::Or(a, c) = r {
+                pieces(a, v, out);
+                pieces(c, v, out);
+            }
+        }
+        R::If(c, a, e) => {
+            out.push(b2f(val(c) != 0.0));
+            for x in [c, a, e] {
+                pieces(x, v, out);
+            }
+        }
+    }
 }
 
 /// Is the tree's value insensitive to a relative nudge of 1e-10 in the point? False near a jump
@@ -488,6 +575,13 @@ fn gradient_equals_forward_derivatives() {
         let e = build(&mut p, &r, false);
         let xs: Vec<_> = NAMES.iter().map(|n| p.symbol(n)).collect();
         let grad = p.gradient(e, &xs);
+        // The two agree where every subterm is finite (see `Pool::gradient`); `direct`
+        // marks a point where one is not with an infinite scale.
+        let mut scale = 0.0;
+        direct(&r, &v, &mut scale);
+        if !scale.is_finite() {
+            return Ok(false);
+        }
         let mut checked = false;
         for (k, &x) in xs.iter().enumerate() {
             let fwd = p.diff(e, x);
@@ -530,6 +624,15 @@ fn expand_preserves_value() {
             return Ok(false);
         }
         let b = p.eval(x, &env(&p, &v)).unwrap();
+        // The expanded sum may cancel (a high power near its root): its rounding error is
+        // relative to the size of its terms, not of its value.
+        if let Node::Add(terms) = p.node(x) {
+            let size: f64 = terms
+                .iter()
+                .map(|&t| p.eval(t, &env(&p, &v)).unwrap().abs())
+                .sum();
+            scale = scale.max(size);
+        }
         prop_assert!(
             close(a, b, 1e-8, scale),
             "expand({}) = {} : {a} vs {b}",
@@ -577,6 +680,18 @@ fn time_derivative_follows_a_path() {
             .unwrap()
         };
         let h = 1e-5;
+        // A stencil across a switch (an `aint` stepping, a comparison flipping) has no
+        // derivative to compare with, however smooth the sampled values look.
+        let choices = |t: f64| {
+            let q = path(t);
+            let mut out = Vec::new();
+            pieces(&r, &[q[0], q[1], t * q[2]], &mut out);
+            out
+        };
+        let c0 = choices(t0);
+        if [-2.0, -1.0, 1.0, 2.0].iter().any(|k| choices(t0 + k * h) != c0) {
+            return Ok(false);
+        }
         let vals: Vec<f64> = [-2.0, -1.0, 0.0, 1.0, 2.0]
             .iter()
             .map(|k| at(t0 + k * h, &p, e))
@@ -585,8 +700,11 @@ fn time_derivative_follows_a_path() {
             return Ok(false);
         }
         let fd = (8.0 * (vals[3] - vals[1]) - (vals[4] - vals[0])) / (12.0 * h);
-        let (fwd, bwd) = ((vals[3] - vals[2]) / h, (vals[2] - vals[1]) / h);
-        if (fwd - bwd).abs() > 1e-2 * (1.0 + fd.abs()) {
+        // Skip a path that jumps or kinks anywhere in the stencil (aint, sign, min): the
+        // outer points matter too, and there the inner differences alone would agree.
+        let slopes: Vec<f64> = vals.windows(2).map(|w| (w[1] - w[0]) / h).collect();
+        let spread = slopes.iter().fold(0.0f64, |m, &s| m.max((s - fd).abs()));
+        if spread > 1e-2 * (1.0 + fd.abs()) {
             return Ok(false);
         }
         let sym = at(t0, &p, de);
