@@ -52,7 +52,7 @@ impl Input {
             None => report_error(&e.to_string()),
         }
         match e {
-            EngineError::Init { .. } => Exit(2),
+            EngineError::Init { .. } | EngineError::Consistency { .. } => Exit(2),
             _ => Exit(1),
         }
     }

@@ -11,10 +11,12 @@
 //! knows nothing of command-line flags, file formats of the output, or exit codes — those
 //! belong to the `ergon` binary.
 
+mod constrained;
 mod events;
 mod guards;
 mod init;
 mod jacobian;
+mod kkt;
 mod linearize;
 pub mod lower;
 mod pipeline;
@@ -29,7 +31,7 @@ pub use pipeline::{
     EngineError, FailureKind, Loaded, Run, RunFailure, RunOptions,
 };
 pub use printing::{equations_latex, equations_text};
-pub use system::MechSystem;
+pub use system::{Correction, MechSystem, Residuals};
 
 pub use ergon_model::{Model, SimValues, Values};
 pub use ergon_solve::{Method, Stats};

@@ -125,6 +125,15 @@ pub enum EngineError {
         /// The `init` statement, when the failure is its own.
         span: Option<Span>,
     },
+    /// The initial values cannot be made consistent with the constraints (Newton's method
+    /// on `g = 0` did not converge, or the constraints are dependent at the start).
+    #[error("{message}")]
+    Consistency {
+        /// What happened.
+        message: String,
+        /// The constraint most concerned.
+        span: Option<Span>,
+    },
 }
 
 impl EngineError {
@@ -142,6 +151,11 @@ impl EngineError {
                 *s,
                 "this `init`",
                 Some("give other starting values (the written initial values, or `--set NAME=VALUE`), or check that the equations have a real solution".to_string()),
+            ),
+            EngineError::Consistency { span: Some(s), .. } => (
+                *s,
+                "this constraint",
+                Some("correct the initial values (or `--set NAME=VALUE`), or check that the constraints have a real solution near them; `init keep` names the values that must not move".to_string()),
             ),
             EngineError::UnknownMethod { span: Some(s), .. } => (
                 *s,
@@ -184,6 +198,8 @@ pub struct Compiled {
     velocity_signs: Vec<Option<usize>>,
     init: InitCode,
     guards: GuardCode,
+    /// `G`, `γ` and the constraint program of a constrained model.
+    pub(crate) constraint_code: Option<Arc<crate::constrained::ConstraintCode>>,
 }
 
 /// The energies, forces and state derivatives with the inputs as symbols, kept for the input
@@ -268,6 +284,10 @@ fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
     model.states.iter_mut().for_each(|s| sub(&mut s.rate));
     model.outputs.iter_mut().for_each(|o| sub(&mut o.expr));
     model
+        .constraints
+        .iter_mut()
+        .for_each(|c| sub(&mut c.residual));
+    model
         .inits
         .iter_mut()
         .for_each(|i| i.residuals.iter_mut().for_each(&mut sub));
@@ -291,20 +311,23 @@ fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
     Some(parts)
 }
 
-/// Of two forms of the same equations, the one whose factored `[M upper triangle, f]` has
-/// fewer operations, with those factored roots.
+/// Of two forms of the same equations, the one whose factored `[M upper triangle, f,
+/// extra]` has fewer operations, with those factored roots (`extra`: `G` and `γ` of a
+/// constrained model).
 fn cheaper(
     pool: &mut ergon_sym::Pool,
     first: Equations,
     second: Option<Equations>,
+    extra: &[ExprId],
 ) -> (Equations, Vec<ExprId>) {
     let roots = |eq: &Equations| -> Vec<ExprId> {
         let n = eq.rhs.len();
-        let mut roots = Vec::with_capacity(n * (n + 1) / 2 + n);
+        let mut roots = Vec::with_capacity(n * (n + 1) / 2 + n + extra.len());
         for (i, row) in eq.mass.iter().enumerate() {
             roots.extend_from_slice(&row[i..]);
         }
         roots.extend_from_slice(&eq.rhs);
+        roots.extend_from_slice(extra);
         roots
     };
     let a = pool.factor_for_evaluation(&roots(&first));
@@ -324,29 +347,36 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
     let symbolic = substitute_inputs(&mut model);
     let (energies, forces) = (model.energies.clone(), model.forces.clone());
     let system = lagrangian_system(&mut model, &energies, &forces);
-    let equations = ergon_mech::derive(&mut model.pool, &system).map_err(|error| {
-        let span = match &error {
-            MechError::NoInertia { coord } => model
-                .coords
-                .iter()
-                .find(|c| &c.name == coord)
-                .map(|c| c.span),
-            MechError::AccelerationInEnergy { statement, .. } => match *statement {
-                "dissipation function" => model.energy_span("D"),
-                "power statement" => model.energy_span("P"),
-                _ => model
-                    .energy_span("L")
-                    .or(model.energy_span("T"))
-                    .or(model.energy_span("V")),
-            },
-            MechError::AccelerationInForce { .. } | MechError::ForceCount { .. } => None,
-        };
-        EngineError::Mech { error, span }
-    })?;
+    let constrained = !model.constraints.is_empty();
+    let equations =
+        ergon_mech::derive_checked(&mut model.pool, &system, Gradients::Reverse, !constrained)
+            .map_err(|error| {
+                let span = match &error {
+                    MechError::NoInertia { coord } => model
+                        .coords
+                        .iter()
+                        .find(|c| &c.name == coord)
+                        .map(|c| c.span),
+                    MechError::AccelerationInEnergy { statement, .. } => match *statement {
+                        "dissipation function" => model.energy_span("D"),
+                        "power statement" => model.energy_span("P"),
+                        _ => model
+                            .energy_span("L")
+                            .or(model.energy_span("T"))
+                            .or(model.energy_span("V")),
+                    },
+                    MechError::AccelerationInForce { .. } | MechError::ForceCount { .. } => None,
+                };
+                EngineError::Mech { error, span }
+            })?;
     // The same equations by forward differentiation, and the form with the smaller factored
     // program is compiled (see `ergon_mech::Gradients`); `equations` keep its derived form.
-    let forward = ergon_mech::derive_with(&mut model.pool, &system, Gradients::Forward).ok();
-    let (equations, roots) = cheaper(&mut model.pool, equations, forward);
+    let forward =
+        ergon_mech::derive_checked(&mut model.pool, &system, Gradients::Forward, !constrained).ok();
+    let cons = crate::constrained::derive(&mut model, &system.coords);
+    let extra = cons.as_ref().map_or(Vec::new(), |c| c.dynamics_roots());
+    let (equations, roots) = cheaper(&mut model.pool, equations, forward, &extra);
+    crate::constrained::check_supported(&model)?;
     let init = InitCode::build(&mut model, &equations)?;
     let n = model.coords.len();
     let params: Vec<ExprId> = model.params.iter().map(|p| p.symbol).collect();
@@ -379,12 +409,14 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
     out_inputs.extend(model.coords.iter().map(|c| c.qdd));
     out_inputs.extend(model.states.iter().map(|s| s.symbol));
     out_inputs.extend(model.states.iter().map(|s| s.deriv));
+    out_inputs.extend(model.constraints.iter().map(|c| c.multiplier));
     out_inputs.extend_from_slice(&params);
     let derived: Vec<ExprId> = model
         .coords
         .iter()
         .map(|c| c.qdd)
         .chain(model.states.iter().map(|s| s.deriv))
+        .chain(model.constraints.iter().map(|c| c.multiplier))
         .collect();
     let outputs_need_accel = out_roots
         .iter()
@@ -420,7 +452,7 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         .map(Arc::new);
     let guards = GuardCode::build(
         &lowered.program,
-        n * (n + 1) / 2 + n,
+        n * (n + 1) / 2 + n + extra.len(),
         &rates.program,
         model.states.len(),
         1 + 2 * n..1 + 3 * n,
@@ -438,9 +470,14 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         keys,
         backend,
     };
+    let constraint_code = cons
+        .map(|c| c.compile(&mut model, backend))
+        .transpose()?
+        .map(Arc::new);
     Ok(Compiled {
         model,
         equations,
+        constraint_code,
         dynamics: lowered.program,
         discs: lowered.discs,
         rates: rates.program,
@@ -527,6 +564,8 @@ pub struct Run {
     pub stopped: Option<(f64, String)>,
     /// The `warn` events that fired (the run went on).
     pub warnings: Vec<crate::Warning>,
+    /// The largest constraint residuals of the run (`None` without constraints).
+    pub constraint_residuals: Option<crate::Residuals>,
 }
 
 impl Compiled {
@@ -611,6 +650,7 @@ impl Compiled {
         .with_events(self.events.clone())
         .with_stiction(&self.velocity_signs)
         .with_guards(&self.guards)
+        .with_constraints(self.constraint_code.as_ref().map(|c| c.part(params)))
     }
 
     /// The values and settings of a run, checked.
@@ -618,6 +658,17 @@ impl Compiled {
         &self,
         opts: &RunOptions,
     ) -> Result<(Values, SimValues, Method, Settings), EngineError> {
+        self.prepare_noting(opts)
+            .map(|(v, s, m, st, _)| (v, s, m, st))
+    }
+
+    /// [`prepare`](Self::prepare), with the notes of what the consistent initialization of
+    /// the constraints changed.
+    #[allow(clippy::type_complexity)]
+    fn prepare_noting(
+        &self,
+        opts: &RunOptions,
+    ) -> Result<(Values, SimValues, Method, Settings, Vec<String>), EngineError> {
         let mut values = self.model.values(&opts.overrides)?;
         let sim = self.model.sim_values(&values.params)?;
         if !self.init.is_empty() {
@@ -625,6 +676,7 @@ impl Compiled {
             self.init
                 .solve(&self.model, &opts.overrides, sim.start, &mut values)?;
         }
+        let notes = self.make_consistent(sim.start, &mut values)?;
         let (name, span) = match &opts.method {
             Some(m) => (m.clone(), None),
             None => match &self.model.sim.method {
@@ -684,13 +736,15 @@ impl Compiled {
             nmax: opts.nmax.or(sim.nmax).map(|x| x as u32),
             ..Settings::default()
         };
-        Ok((values, sim, method, settings))
+        Ok((values, sim, method, settings, notes))
     }
 
     /// Simulate with the model's settings and `opts`.
     pub fn run(&self, opts: &RunOptions) -> Result<Run, EngineError> {
-        let (values, _sim, method, settings) = self.prepare(opts)?;
-        Ok(self.run_with(&values, &settings, method))
+        let (values, _sim, method, settings, notes) = self.prepare_noting(opts)?;
+        let mut run = self.run_with(&values, &settings, method);
+        run.notices.extend(notes);
+        Ok(run)
     }
 
     /// Simulate with explicit values and solver settings.
@@ -698,9 +752,21 @@ impl Compiled {
         let n = self.model.coords.len();
         let ns = self.model.states.len();
         let mut sys = self.system(&values.params);
-        let y0 = values.y0();
+        let mut y0 = values.y0();
+        let mut notices: Vec<String> = method.notice().into_iter().collect();
+        if let Some(code) = &self.constraint_code {
+            // Values from `prepare` are consistent already; others are made so here.
+            match sys.consistent_start(settings.t0, &mut y0, &code.kept) {
+                Ok(c) => notices.extend(self.correction_note(&c)),
+                Err((e, _)) => {
+                    return self.failed_start(settings.t0, e.to_string(), method, notices);
+                }
+            }
+        }
         let mut out_eval = Interpreter::new(&self.outputs).expect("a lowered program is valid");
-        let pbase = 1 + 3 * n + 2 * ns;
+        let nc = self.model.constraints.len();
+        let pbase = 1 + 3 * n + 2 * ns + nc;
+        let lbase = 1 + 3 * n + 2 * ns;
         let mut out_in = vec![0.0; pbase + values.params.len()];
         out_in[pbase..].copy_from_slice(&values.params);
         let mut out_vals = vec![0.0; self.model.outputs.len()];
@@ -719,17 +785,19 @@ impl Compiled {
                 // The integrator's own f(t, y) where it has one (an FSAL step ended here):
                 // the same program at the same point in the same modes, so the same bits,
                 // without settling the modes and evaluating again.
+                // The multipliers come from a solve of this system, never from `known`.
                 let ok = match known {
-                    Some(k) => {
+                    Some(k) if nc == 0 => {
                         dy.copy_from_slice(k);
                         Ok(())
                     }
-                    None => s.update_modes(t, y).and_then(|_| s.rhs(t, y, &mut dy)),
+                    _ => s.update_modes(t, y).and_then(|_| s.rhs(t, y, &mut dy)),
                 };
                 match ok {
                     Ok(()) => {
                         out_in[1 + 2 * n..1 + 3 * n].copy_from_slice(&dy[n..2 * n]);
-                        out_in[1 + 3 * n + ns..pbase].copy_from_slice(&dy[2 * n..]);
+                        out_in[1 + 3 * n + ns..lbase].copy_from_slice(&dy[2 * n..]);
+                        out_in[lbase..pbase].copy_from_slice(s.multipliers());
                     }
                     Err(_) => {
                         out_in[1 + 2 * n..1 + 3 * n].fill(f64::NAN);
@@ -745,7 +813,6 @@ impl Compiled {
             Flow::Continue
         };
         // An event whose condition holds at the start fires there.
-        let mut y0 = y0;
         let (stats, result) = if sys.initial_events(settings.t0, &mut y0) == Flow::Stop {
             observer(settings.t0, &y0, None);
             let stats = Stats {
@@ -758,7 +825,6 @@ impl Compiled {
         };
         let mut columns = vec!["t".to_string()];
         columns.extend(self.model.outputs.iter().map(|o| o.name.clone()));
-        let notices = method.notice().into_iter().collect();
         let failure = result.err().map(|e| self.describe_failure(&e, &mut sys));
         let stopped = sys.stopped().cloned();
         let warnings = sys.warnings().to_vec();
@@ -771,6 +837,7 @@ impl Compiled {
             failure,
             stopped,
             warnings,
+            constraint_residuals: sys.constraint_residuals(),
         }
     }
 

@@ -12,8 +12,11 @@ use crate::guards::GuardCode;
 use crate::jacobian::{JacobianCode, JacobianSource};
 use crate::lower::Disc;
 
+mod constraints;
 mod stiction;
 
+pub(crate) use constraints::ConstraintPart;
+pub use constraints::{Correction, Residuals};
 use stiction::Stiction;
 
 /// The rates program of a model with first-order states and its inputs.
@@ -59,6 +62,11 @@ pub struct MechSystem {
     /// The dynamics program cut down to its guards, and its outputs.
     guard_eval: Option<Box<dyn Evaluate>>,
     guard_out: Vec<f64>,
+    /// Where the guards start in the dynamics program's outputs: after `M` and `f`, and
+    /// `G` and `γ` of a constrained model.
+    guard_base: usize,
+    /// The constraints, if the model has any.
+    constraints: Option<ConstraintPart>,
 }
 
 struct RatePart {
@@ -148,7 +156,20 @@ impl MechSystem {
             stiction: Stiction::default(),
             guard_eval: None,
             guard_out: Vec::new(),
+            guard_base: n_mass + n,
+            constraints: None,
         }
+    }
+
+    /// Adds holonomic constraints: the dynamics program's outputs are then
+    /// `[M, f, G, γ, guards]`, and `q''` comes from the augmented solve.
+    pub(crate) fn with_constraints(mut self, part: Option<ConstraintPart>) -> Self {
+        if let Some(c) = &part {
+            self.guard_base = self.n_mass + self.n + c.m * self.n + c.m;
+            self.outputs = vec![0.0; self.guard_base + self.discs.len()];
+        }
+        self.constraints = part;
+        self
     }
 
     /// Evaluates the guards through the guard-only programs where there are any.
@@ -233,6 +254,9 @@ impl MechSystem {
         let n = self.n;
         if self.solved {
             return Ok(());
+        }
+        if self.constraints.is_some() {
+            return self.solve_constrained();
         }
         self.qdd
             .copy_from_slice(&self.outputs[self.n_mass..self.n_mass + n]);
@@ -377,7 +401,7 @@ impl MechSystem {
                 changed
             } else {
                 self.run(t, y);
-                let base = self.n_mass + self.n;
+                let base = self.guard_base;
                 let mut changed = false;
                 for (i, d) in self.discs.iter().enumerate() {
                     if self.stiction.fixed.get(i).is_some_and(|f| f.is_some()) {
@@ -570,7 +594,7 @@ impl OdeSystem for MechSystem {
     fn guards(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), SystemError> {
         let stuck = self.stiction.any_stuck();
         let nd = self.discs.len();
-        let base = self.n_mass + self.n;
+        let base = self.guard_base;
         // The guard-only program unless the full one has just run at this point (the end
         // of an FSAL step) or a coordinate is stuck (its friction comes from a solve).
         let fresh = !stuck && self.load(t, y);
@@ -650,13 +674,20 @@ impl OdeSystem for MechSystem {
             }
         }
         self.stiction_after_switch(t, y)?;
+        self.constraints_after_step(t, y)?;
         Ok(Flow::Continue)
+    }
+
+    fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, SystemError> {
+        self.constraints_after_step(t, y)
     }
 
     fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut [f64]) -> Result<bool, SystemError> {
         // A stuck coordinate's friction depends on the state through the solve for it,
         // which the compiled derivatives do not see: differences are exact enough.
-        if self.jacobian.is_none() || self.stiction.any_stuck() {
+        // The compiled derivatives are those of the unconstrained equations: a constrained
+        // system's Jacobian is formed by differences.
+        if self.jacobian.is_none() || self.stiction.any_stuck() || self.constraints.is_some() {
             return Ok(false);
         }
         self.fill_jacobian(t, y, jac)?;
@@ -669,7 +700,7 @@ impl OdeSystem for MechSystem {
         y: &[f64],
         dfdt: &mut [f64],
     ) -> Result<bool, SystemError> {
-        if self.jacobian.is_none() || self.stiction.any_stuck() {
+        if self.jacobian.is_none() || self.stiction.any_stuck() || self.constraints.is_some() {
             return Ok(false);
         }
         self.fill_time_derivative(t, y, dfdt)?;

@@ -15,6 +15,10 @@
 
 use ergon_sym::{ExprId, Pool, TimeDerivative};
 
+mod constraints;
+
+pub use constraints::{derive_constraints, ConstraintEquations};
+
 /// One generalized coordinate: the symbols of its position, velocity and acceleration.
 #[derive(Clone, Debug)]
 pub struct Coordinate {
@@ -149,6 +153,18 @@ pub fn derive_with(
     sys: &LagrangianSystem,
     gradients: Gradients,
 ) -> Result<Equations, MechError> {
+    derive_checked(pool, sys, gradients, true)
+}
+
+/// [`derive_with`]; without `require_inertia` a coordinate that carries no inertia is
+/// allowed (a constrained system's mass matrix may be singular where the augmented matrix
+/// `[M Gᵀ; G 0]` is not).
+pub fn derive_checked(
+    pool: &mut Pool,
+    sys: &LagrangianSystem,
+    gradients: Gradients,
+    require_inertia: bool,
+) -> Result<Equations, MechError> {
     let n = sys.coords.len();
     if sys.forces.len() != n {
         return Err(MechError::ForceCount {
@@ -177,7 +193,7 @@ pub fn derive_with(
     let zero = pool.zero();
     let (mass, rhs) = equations(pool, sys, gradients == Gradients::Reverse);
     for (j, c) in sys.coords.iter().enumerate() {
-        if mass[j].iter().all(|&m| m == zero) {
+        if require_inertia && mass[j].iter().all(|&m| m == zero) {
             return Err(MechError::NoInertia {
                 coord: c.name.clone(),
             });

@@ -168,6 +168,25 @@ pub enum FamilyKind {
     Input,
     /// First-order states (`state p[i in 1..6] = ... : p[i]' = ...`).
     State,
+    /// The Lagrange multipliers of a family or an array equation of constraints
+    /// (`lambda_tip[1]`, ... of `constraint tip: r = [x, y, 0]`).
+    Multiplier,
+}
+
+/// A holonomic constraint `g(q, t) = 0` (one element of a `constraint` statement), with
+/// its Lagrange multiplier: the equations of motion are `M·q'' + Gᵀ·λ = f`, `G = ∂g/∂q`.
+#[derive(Clone, Debug)]
+pub struct Constraint {
+    /// The constraint's name as the user writes it (`rod`, `c[2]`, `tip[1]`; an unnamed
+    /// one is numbered in file order: `1`, `2`).
+    pub name: String,
+    /// `g = LHS - RHS`, an expression in the coordinates, parameters and `t` (never in a
+    /// velocity, an acceleration or a state).
+    pub residual: ExprId,
+    /// The symbol of its multiplier `λ`, named `lambda_NAME`: usable in outputs.
+    pub multiplier: ExprId,
+    /// The statement.
+    pub span: Span,
 }
 
 /// An indexed family after expansion: its elements are ordinary parameters, coordinates,
@@ -267,6 +286,11 @@ pub struct Model {
     pub sweeps: Vec<SweepDecl>,
     /// The `sweep response = ...` request, if any.
     pub response: Option<ResponseDecl>,
+    /// The holonomic constraints, one per scalar equation, in file order.
+    pub constraints: Vec<Constraint>,
+    /// Initial positions and velocities that the consistent initialization must keep
+    /// (`init keep theta, theta'`), with where each was listed.
+    pub keep: Vec<(Unknown, Span)>,
 }
 
 impl Model {
@@ -278,6 +302,11 @@ impl Model {
             Unknown::State(i) => self.states[i].name.clone(),
             Unknown::Param(i) => self.params[i].name.clone(),
         }
+    }
+
+    /// The column name of a constraint's multiplier: `lambda_rod`, `lambda_c[2]`.
+    pub fn multiplier_name(constraint: &str) -> String {
+        format!("lambda_{constraint}")
     }
 
     /// Where the energy statement `name` (`"T"`, `"V"`, `"D"`, `"L"`, `"P"`) was written.

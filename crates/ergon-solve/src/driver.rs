@@ -351,6 +351,15 @@ impl Run<'_> {
         std::mem::swap(&mut self.y, self.stepper.y_new_mut());
         std::mem::swap(&mut self.g_cur, &mut self.g_new);
         self.k1_valid = self.stepper.advance();
+        // The system may move the accepted state (a projection onto its constraints).
+        let moved = self
+            .sys
+            .after_step(self.t, &mut self.y)
+            .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
+        if moved {
+            self.k1_valid = false;
+            self.eval_guards_cur()?;
+        }
         if stiff {
             self.switch_to_stiff();
         }

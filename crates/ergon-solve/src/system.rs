@@ -100,4 +100,12 @@ pub trait OdeSystem {
     fn after_switch(&mut self, _t: f64, _y: &mut [f64]) -> Result<crate::Flow, SystemError> {
         Ok(crate::Flow::Continue)
     }
+
+    /// Called after each accepted step with the state at its end (a located switch calls
+    /// [`after_switch`](Self::after_switch) instead): the system may move the state, such
+    /// as a projection onto the manifold of holonomic constraints. Returns true when it
+    /// changed `y`; the step engine then evaluates `f` afresh at the new state.
+    fn after_step(&mut self, _t: f64, _y: &mut [f64]) -> Result<bool, SystemError> {
+        Ok(false)
+    }
 }

@@ -329,6 +329,10 @@ pub enum InitMode {
     Steady,
     /// `init solve a, b : EQ1 = EQ2, ...`: equations written out.
     Solve,
+    /// `init keep theta, theta'`: initial values that the consistent initialization of a
+    /// constrained model must not change (the other coordinates move to satisfy the
+    /// constraints).
+    Keep,
 }
 
 /// One unknown of an `init` statement: a name (`x`, `x'`, a state, a parameter, or a whole
@@ -361,7 +365,7 @@ pub struct InitEquation {
 pub struct InitStmt {
     /// Which form.
     pub mode: InitMode,
-    /// Where `steady` or `solve` is written.
+    /// Where `steady`, `solve` or `keep` is written.
     pub mode_span: Span,
     /// The unknowns, in order.
     pub unknowns: Vec<InitUnknown>,
@@ -464,6 +468,22 @@ pub enum StmtKind {
     /// `sweep k = 1, 2, 4` or `sweep response = x, input = u, omega = w`: the cases and the
     /// frequency-response request of `ergon sweep`.
     Sweep(SweepStmt),
+    /// `constraint rod: x^2 + y^2 = l^2`: a holonomic constraint (Lagrange's equations of
+    /// the first kind).
+    Constraint(ConstraintStmt),
+}
+
+/// `constraint NAME: LHS = RHS`, `constraint c[i in 1..n]: LHS = RHS` or an unnamed
+/// `constraint: LHS = RHS`: an equation in the coordinates and time that the motion keeps.
+/// An array equation (`r = [x, y, 0]`) is one constraint per element.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstraintStmt {
+    /// The name, with index ranges for a family; `None` for an unnamed constraint.
+    pub head: Option<FamilyHead>,
+    /// Left-hand side.
+    pub lhs: Expr,
+    /// Right-hand side.
+    pub rhs: Expr,
 }
 
 /// The two forms of the `sweep` statement.

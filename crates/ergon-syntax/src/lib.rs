@@ -27,9 +27,9 @@ mod render;
 mod span;
 
 pub use ast::{
-    BinOp, CoordItem, EnergyKind, Expr, ExprKind, FamilyHead, Ident, IndexRange, InitEquation,
-    InitMode, InitStmt, InitUnknown, Module, OutputItem, OutputLoop, ParamItem, Setting, StateItem,
-    Stmt, StmtKind, SweepStmt, UnaryOp,
+    BinOp, ConstraintStmt, CoordItem, EnergyKind, Expr, ExprKind, FamilyHead, Ident, IndexRange,
+    InitEquation, InitMode, InitStmt, InitUnknown, Module, OutputItem, OutputLoop, ParamItem,
+    Setting, StateItem, Stmt, StmtKind, SweepStmt, UnaryOp,
 };
 pub use diagnostic::{suggest, Diagnostic, Label, Severity};
 pub use event::{Assignment, EventAction, Message, MessagePart, NumberFormat, When};

@@ -157,7 +157,7 @@ impl Elaborator<'_> {
     }
 
     /// The unknowns an item denotes: one, or every element of a family.
-    fn unknowns_of(&mut self, e: &Expr, steady: bool) -> Option<Vec<Unknown>> {
+    pub(super) fn unknowns_of(&mut self, e: &Expr, steady: bool) -> Option<Vec<Unknown>> {
         let v = self.value(e, Ctx::Dynamic)?;
         let text = self.source.get(e.span.range()).unwrap_or("").to_string();
         let mut roles: FxHashMap<ExprId, Role> = FxHashMap::default();

@@ -3,6 +3,7 @@
 //! matrices are expanded here to scalars (`families`, `builtins`, [`crate::value`]).
 
 mod builtins;
+mod constraints;
 mod events;
 mod expr;
 mod families;
@@ -74,6 +75,8 @@ enum Binding {
     Input(usize),
     /// A first-order state.
     State(usize),
+    /// The Lagrange multiplier of constraint `i` (outputs only).
+    Multiplier(usize),
 }
 
 /// A family during elaboration.
@@ -139,6 +142,10 @@ struct Elaborator<'a> {
     opts: ElabOptions,
     /// Loop iterations and family elements so far (see `ranges::spend`).
     expansion: u64,
+    /// The constraints, one per scalar equation.
+    constraints: Vec<crate::Constraint>,
+    /// The initial values `init keep` lists.
+    keep: Vec<(crate::Unknown, Span)>,
 }
 
 /// Elaborate a parsed module. Returns the model and its warnings, or every error found (with
@@ -186,6 +193,8 @@ pub fn elaborate_with(
         inputs: Vec::new(),
         opts: opts.clone(),
         expansion: 0,
+        constraints: Vec::new(),
+        keep: Vec::new(),
     };
     el.scope
         .insert("t".into(), (Binding::Time, Span::default()));
@@ -457,6 +466,12 @@ impl Model {
         for (i, s) in self.states.iter().enumerate() {
             scope.insert(s.name.clone(), (Binding::State(i), s.span));
         }
+        for (i, c) in self.constraints.iter().enumerate() {
+            scope.insert(
+                Model::multiplier_name(&c.name),
+                (Binding::Multiplier(i), c.span),
+            );
+        }
         let pairs: Vec<(ExprId, ExprId)> = self
             .coords
             .iter()
@@ -490,6 +505,8 @@ impl Model {
             inputs: self.inputs.clone(),
             opts: ElabOptions::default(),
             expansion: 0,
+            constraints: self.constraints.clone(),
+            keep: Vec::new(),
         };
         let result = el.expr(&expr, Ctx::Output);
         self.pool = std::mem::take(&mut el.pool);

@@ -76,6 +76,9 @@ impl Elaborator<'_> {
         span: Span,
         ctx: Ctx,
     ) -> Option<ExprId> {
+        if let Binding::Multiplier(i) = binding {
+            return self.multiplier_ref(i, name, primes, span, ctx);
+        }
         if ctx == Ctx::Constant {
             let what = match binding {
                 Binding::Coord(_) => Some("a coordinate"),
@@ -175,6 +178,7 @@ impl Elaborator<'_> {
                 return None;
             }
             Binding::Failed => return None,
+            Binding::Multiplier(_) => unreachable!("handled above"),
         };
         self.time_derivative(base, primes, name, span)
     }

@@ -27,6 +27,7 @@ impl Elaborator<'_> {
         self.definitions(module);
         let st = self.statements(module);
         self.check_model(module, &st.forces, &st.energy_spans);
+        self.check_keep();
         let outputs = self.outputs(st.outputs);
         let inits = self.inits(&st.inits);
         if !self
@@ -37,6 +38,7 @@ impl Elaborator<'_> {
             let mut init_roots: Vec<ExprId> =
                 inits.iter().flat_map(|i| i.residuals.clone()).collect();
             init_roots.extend(st.events.iter().flat_map(crate::event::Event::roots));
+            init_roots.extend(self.constraints.iter().map(|c| c.residual));
             self.warn_unused_params(&st.forces, &outputs, &init_roots);
         }
         let families = self.model_families();
@@ -67,6 +69,8 @@ impl Elaborator<'_> {
             events: st.events,
             sweeps: st.sweeps,
             response: st.response,
+            constraints: std::mem::take(&mut self.constraints),
+            keep: std::mem::take(&mut self.keep),
         })
     }
 
@@ -222,6 +226,7 @@ impl Elaborator<'_> {
         let mut init_stmts = Vec::new();
         let mut events = Vec::new();
         let (mut sweeps, mut response) = (Vec::new(), None);
+        let mut constraint_count = 0;
         for stmt in &module.stmts {
             match &stmt.kind {
                 StmtKind::Energy { kind, value } => {
@@ -251,7 +256,14 @@ impl Elaborator<'_> {
                 StmtKind::Output(items) => output_stmts.push(OutputStmt::Items(items)),
                 StmtKind::OutputFor(item) => output_stmts.push(OutputStmt::Loop(item)),
                 StmtKind::State(items) => self.state_rates(items),
+                StmtKind::Init(init) if init.mode == ergon_syntax::InitMode::Keep => {
+                    self.keep_stmt(init)
+                }
                 StmtKind::Init(init) => init_stmts.push((init, stmt.span)),
+                StmtKind::Constraint(c) => {
+                    constraint_count += 1;
+                    self.constraint_stmt(c, stmt.span, constraint_count)
+                }
                 StmtKind::When(w) => self.when_stmt(w, stmt.span, &mut events),
                 StmtKind::Sweep(s) => self.sweep_stmt(s, stmt.span, &mut sweeps, &mut response),
                 _ => {}

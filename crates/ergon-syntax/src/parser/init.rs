@@ -7,7 +7,7 @@ use crate::diagnostic::Diagnostic;
 use crate::lexer::Tok;
 
 const INIT_FORMS: &str =
-    "write `init steady x, p1` (the system at rest) or `init solve a, b : EQ1 = EQ2, EQ3 = EQ4`";
+    "write `init steady x, p1` (the system at rest), `init solve a, b : EQ1 = EQ2, EQ3 = EQ4` or `init keep theta` (values the constraints must not change)";
 
 impl Parser<'_> {
     /// The statement after the keyword `init`.
@@ -17,9 +17,11 @@ impl Parser<'_> {
             InitMode::Steady
         } else if self.at_word("solve") {
             InitMode::Solve
+        } else if self.at_word("keep") {
+            InitMode::Keep
         } else {
             return self.expected(
-                "expected `steady` or `solve` after `init`",
+                "expected `steady`, `solve` or `keep` after `init`",
                 Some(INIT_FORMS),
             );
         };
@@ -32,11 +34,11 @@ impl Parser<'_> {
         }
         let mut equations = Vec::new();
         match mode {
-            InitMode::Steady => {
+            InitMode::Steady | InitMode::Keep => {
                 if self.at(&Tok::Colon) {
                     self.push(
                         Diagnostic::error(
-                            "`init steady` takes no equations",
+                            format!("`init {}` takes no equations", self.text(mode_span)),
                             self.tok.span,
                             "equations start here",
                         )

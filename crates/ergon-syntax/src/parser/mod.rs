@@ -4,6 +4,7 @@
 //! the statement loop then skips to the end of the statement and carries on, so one bad
 //! line costs one diagnostic and the rest of the file is still checked.
 
+mod constraint;
 mod expr;
 mod init;
 mod stmt;
@@ -26,9 +27,20 @@ pub(crate) type PResult<T> = Result<T, Fail>;
 /// More errors than this are noise (typically a binary or wrong file).
 const MAX_ERRORS: usize = 50;
 
-const STMT_KEYWORDS: [&str; 12] = [
-    "title", "param", "const", "coord", "let", "sim", "output", "input", "state", "init", "when",
+const STMT_KEYWORDS: [&str; 13] = [
+    "title",
+    "param",
+    "const",
+    "coord",
+    "let",
+    "sim",
+    "output",
+    "input",
+    "state",
+    "init",
+    "when",
     "sweep",
+    "constraint",
 ];
 /// `for` and `in` write loops: `sum(x[i] for i in 1..n)`, `F(x[i]) = ... for i in 1..n`.
 const EXPR_KEYWORDS: [&str; 8] = ["if", "then", "else", "and", "or", "not", "for", "in"];

@@ -60,6 +60,7 @@ impl Parser<'_> {
                 "init" => (self.init_stmt()?, head),
                 "when" => (self.when_stmt()?, head),
                 "sweep" => (self.sweep_stmt()?, head),
+                "constraint" => (self.constraint_stmt()?, head),
                 "F" if self.peek_kind() == Tok::LParen => self.force()?,
                 _ => match EnergyKind::from_letter(word) {
                     Some(kind) => (self.energy(kind)?, head),
@@ -101,7 +102,7 @@ impl Parser<'_> {
     }
 
     /// `[i in 1..n, 1..3]` directly after a declared name, if there is one.
-    fn family_ranges(&mut self, name: &Ident) -> PResult<Option<FamilyHead>> {
+    pub(super) fn family_ranges(&mut self, name: &Ident) -> PResult<Option<FamilyHead>> {
         if !(self.at(&Tok::LBracket) && self.tok.span.start == name.span.end) {
             return Ok(None);
         }
