@@ -257,6 +257,12 @@ impl MechSystem {
                 free[k] = false;
             }
         }
+        let scale = y[..2 * n].iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        let (gp, gv) = self.residuals_at(t, y);
+        if gp <= 1e-15 * scale && gv <= 1e-15 * scale {
+            // Consistent already (a start that `prepare` projected): nothing to change.
+            return Ok(Correction::default());
+        }
         let old = y.to_vec();
         let worst = |sys: &mut Self, y: &[f64]| {
             let c = sys.constraints.as_mut().expect("checked above");
@@ -278,7 +284,6 @@ impl MechSystem {
             return Err((e, worst(self, y)));
         }
         let (gp, gv) = self.residuals_at(t, y);
-        let scale = y[..2 * n].iter().fold(1.0f64, |a, v| a.max(v.abs()));
         if gp > 1e-10 * scale || gv > 1e-10 * scale {
             let e = SystemError::new(format!(
                 "the start cannot be made consistent with the constraints: |g| = {gp:.3e}, |g'| = {gv:.3e} remain"

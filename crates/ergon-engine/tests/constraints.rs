@@ -1,0 +1,227 @@
+//! Holonomic constraints against independent answers: each Cartesian model against the
+//! same system in minimal coordinates (derived and run by Ergon), energy conservation,
+//! the pendulum's multiplier against the analytic rod tension, Andrews' squeezing
+//! mechanism against the IVP test set's reference values, and the failures (dependent
+//! constraints, an inconsistent start) as messages rather than NaNs.
+
+mod common;
+use common::*;
+
+use ergon_engine::{Backend, EngineError, Run, RunOptions};
+
+fn tight() -> RunOptions {
+    RunOptions {
+        rtol: Some(1e-12),
+        atol: Some(1e-12),
+        ..RunOptions::default()
+    }
+}
+
+fn run_source(source: &str, opts: &RunOptions) -> Run {
+    let loaded = ergon_engine::load(source)
+        .unwrap_or_else(|d| panic!("{}", ergon_syntax::render(&d, source, "model", false)));
+    let c = ergon_engine::compile(loaded.model, Backend::Jit).unwrap_or_else(|e| panic!("{e}"));
+    let run = c.run(opts).unwrap_or_else(|e| panic!("{e}"));
+    if let Some(f) = &run.failure {
+        panic!("{}", f.message);
+    }
+    run
+}
+
+fn column(run: &Run, name: &str) -> Vec<f64> {
+    let k = run
+        .columns
+        .iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name} in {:?}", run.columns));
+    run.rows.iter().map(|r| r[k]).collect()
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).fold(0.0, |w, (x, y)| w.max((x - y).abs()))
+}
+
+/// The pendulum of `models/cartesian_pendulum.erg` in its angle.
+const PENDULUM_ANGLE: &str = "
+param m = 1, l = 1, g = 9.81, th0 = 0.5
+coord th = th0, th' = 0
+T = 1/2*m*l^2*th'^2
+V = -m*g*l*cos(th)
+sim stop = 10, print = 0.1
+output th, th', tension = m*(l*th'^2 + g*cos(th))
+";
+
+#[test]
+fn cartesian_pendulum_matches_its_angle_and_the_rod_tension() {
+    let cart = run("cartesian_pendulum.erg", &tight());
+    let ang = run_source(PENDULUM_ANGLE, &tight());
+    let th = column(&ang, "th");
+    let x: Vec<f64> = th.iter().map(|t| t.sin()).collect();
+    let y: Vec<f64> = th.iter().map(|t| -t.cos()).collect();
+    let (dx, dy) = (
+        max_diff(&column(&cart, "x"), &x),
+        max_diff(&column(&cart, "y"), &y),
+    );
+    assert!(
+        dx < 1e-8 && dy < 1e-8,
+        "positions differ by {dx:.2e}, {dy:.2e}"
+    );
+    // G = [2x, 2y], so the rod pulls with 2*l*lambda.
+    let dt = max_diff(&column(&cart, "tension"), &column(&ang, "tension"));
+    assert!(dt < 1e-8, "tension differs by {dt:.2e}");
+    let lambda = column(&cart, "lambda_rod");
+    assert!(lambda.iter().all(|l| *l > 4.0 && *l < 7.0), "{lambda:?}");
+}
+
+#[test]
+fn cartesian_double_pendulum_matches_the_angle_model() {
+    let cart = run("cartesian_double_pendulum.erg", &tight());
+    let ang = run("double_pendulum.erg", &tight());
+    let (th1, th2) = (column(&ang, "th1"), column(&ang, "th2"));
+    let x1: Vec<f64> = th1.iter().map(|t| t.sin()).collect();
+    let y1: Vec<f64> = th1.iter().map(|t| -t.cos()).collect();
+    let x2: Vec<f64> = x1.iter().zip(&th2).map(|(x, t)| x + t.sin()).collect();
+    let y2: Vec<f64> = y1.iter().zip(&th2).map(|(y, t)| y - t.cos()).collect();
+    for (name, want) in [("x1", &x1), ("y1", &y1), ("x2", &x2), ("y2", &y2)] {
+        let d = max_diff(&column(&cart, name), want);
+        assert!(d < 1e-8, "{name} differs by {d:.2e}");
+    }
+    let de = max_diff(&column(&cart, "E"), &column(&ang, "E"));
+    assert!(de < 1e-8, "energies differ by {de:.2e}");
+}
+
+#[test]
+fn conservative_constrained_models_keep_their_energy() {
+    for model in [
+        "cartesian_pendulum.erg",
+        "cartesian_double_pendulum.erg",
+        "four_bar.erg",
+    ] {
+        let run = run(model, &tight());
+        let e = column(&run, "E");
+        assert!(
+            (run.rows.last().unwrap()[0] - if model == "four_bar.erg" { 5.0 } else { 10.0 }).abs()
+                < 1e-12
+        );
+        let drift = e.iter().fold(0.0f64, |w, v| w.max((v - e[0]).abs()));
+        assert!(drift < 1e-8, "{model}: energy drifts by {drift:.2e}");
+        let r = run
+            .constraint_residuals
+            .expect("a constrained run has residuals");
+        assert!(r.position < 1e-12 && r.velocity < 1e-10, "{model}: {r:?}");
+    }
+}
+
+/// The IVP test set's `solut` at t = 0.03 (PSIDE, rtol = atol = 1e-14): q, then λ.
+const ANDREWS_Q: [f64; 7] = [
+    0.1581077119629904e+2,
+    -0.1575637105984298e+2,
+    0.4082224013073101e-1,
+    -0.5347301163226948e+0,
+    0.5244099658805304e+0,
+    0.5347301163226948e+0,
+    0.1048080741042263e+1,
+];
+const ANDREWS_LAMBDA: [f64; 6] = [
+    0.1991753333731910e+3,
+    -0.2975531228015052e+2,
+    0.2306654119098399e+2,
+    0.3145271365475927e+2,
+    0.2264249232082739e+2,
+    0.1161740700019673e+2,
+];
+
+#[test]
+fn andrews_squeezer_reaches_the_test_set_values() {
+    let run = run("andrews.erg", &tight());
+    let last = run.rows.last().unwrap();
+    assert!((last[0] - 0.03).abs() < 1e-15);
+    for (i, want) in ANDREWS_Q.iter().enumerate() {
+        let got = last[1 + i];
+        let rel = (got - want).abs() / want.abs();
+        assert!(
+            rel < 1e-9,
+            "{}: {got} against {want} ({rel:.1e})",
+            run.columns[1 + i]
+        );
+    }
+    for (i, want) in ANDREWS_LAMBDA.iter().enumerate() {
+        // Relative to the largest multiplier: the small ones carry the others' error.
+        let got = last[8 + i];
+        let rel = (got - want).abs() / ANDREWS_LAMBDA[0];
+        assert!(
+            rel < 1e-7,
+            "{}: {got} against {want} ({rel:.1e})",
+            run.columns[8 + i]
+        );
+    }
+    // At the default tolerance of the model (rtol 1e-8) the angles agree to 1e-6.
+    let run = run_model_default("andrews.erg");
+    let last = run.rows.last().unwrap();
+    for (i, want) in ANDREWS_Q.iter().enumerate() {
+        let rel = (last[1 + i] - want).abs() / want.abs();
+        assert!(rel < 1e-5, "{}: {rel:.1e}", run.columns[1 + i]);
+    }
+}
+
+fn run_model_default(model: &str) -> Run {
+    run(model, &RunOptions::default())
+}
+
+#[test]
+fn kept_values_stay_and_the_others_move_onto_the_constraints() {
+    let c = compile("slider_crank.erg", Backend::Jit);
+    let run = c.run(&RunOptions::default()).unwrap();
+    let first = &run.rows[0];
+    assert_eq!(first[1], 0.3, "th is kept");
+    // s = r*cos(th) + Lr*cos(phi) with r*sin(th) = Lr*sin(phi).
+    let (r, l, th) = (0.05f64, 0.2f64, 0.3f64);
+    let phi = (r * th.sin() / l).asin();
+    assert!((first[3] - (r * th.cos() + l * phi.cos())).abs() < 1e-14);
+    assert!(
+        run.notices
+            .iter()
+            .any(|n| n.contains("moved onto the constraints") && n.contains("s = 0.25 ->")),
+        "{:?}",
+        run.notices
+    );
+}
+
+const REDUNDANT: &str = "
+param m = 1, l = 1, g = 9.81
+coord x = 0.6, x' = 0
+coord y = -0.8, y' = 0
+T = 1/2*m*(x'^2 + y'^2)
+V = m*g*y
+constraint rod: x^2 + y^2 = l^2
+constraint again: 2*x^2 + 2*y^2 = 2*l^2
+";
+
+#[test]
+fn redundant_constraints_stop_the_run_naming_both() {
+    let loaded = ergon_engine::load(REDUNDANT).unwrap();
+    let c = ergon_engine::compile(loaded.model, Backend::Interpreter).unwrap();
+    let run = c.run(&RunOptions::default()).unwrap();
+    let f = run.failure.expect("the run fails");
+    assert_eq!(f.t, 0.0);
+    assert!(
+        f.message
+            .contains("the constraints `rod` and `again` are singular"),
+        "{}",
+        f.message
+    );
+    assert!(run.rows.iter().flatten().all(|v| v.is_finite()));
+    // Moved off the circle, the start cannot be projected either: the same names.
+    let opts = RunOptions {
+        overrides: vec![("x".into(), 0.7)],
+        ..RunOptions::default()
+    };
+    match c.run(&opts) {
+        Err(EngineError::Consistency { message, span }) => {
+            assert!(message.contains("`rod` and `again`"), "{message}");
+            assert!(span.is_some());
+        }
+        other => panic!("{:?}", other.map(|r| r.failure)),
+    }
+}
