@@ -117,6 +117,12 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
             ));
         }
         eprintln!("{line}");
+        if let Some(r) = &run.constraint_residuals {
+            eprintln!(
+                "constraints: max |g| = {:.1e}, max |g'| = {:.1e} (steps left up to {:.1e} and {:.1e} before their projection)",
+                r.position, r.velocity, r.position_drift, r.velocity_drift
+            );
+        }
     }
     let mut code = 0;
     if let Some(out) = &args.output {

@@ -159,6 +159,13 @@ pub(crate) struct Plan<'a> {
 
 impl<'a> Plan<'a> {
     pub fn new(c: &'a Compiled, opts: &EmitOptions) -> Result<Plan<'a>, EmitError> {
+        if let Some(k) = c.model.constraints.first() {
+            // The generated drivers have no augmented solve and no projection.
+            return Err(EmitError::UnsupportedModel(format!(
+                "holonomic constraints (`constraint {}`)",
+                k.name
+            )));
+        }
         let (values, _sim, method, settings) = c.prepare(&opts.run)?;
         settings
             .validate()

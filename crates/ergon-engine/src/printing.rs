@@ -59,6 +59,7 @@ fn shared_names(c: &Compiled, eq: &ergon_mech::Equations) -> SharedNames {
 /// language's notation. Large equations define their shared subexpressions first
 /// (`w1 = ...`) and use them by name.
 pub fn equations_text(c: &mut Compiled) -> String {
+    let cons = readable_constraints(c);
     let eq = &readable(c);
     let shared = &shared_names(c, eq);
     let pool = &c.model.pool;
@@ -68,11 +69,12 @@ pub fn equations_text(c: &mut Compiled) -> String {
     if !c.model.title.is_empty() {
         let _ = writeln!(s, "{}", c.model.title);
     }
-    let _ = writeln!(
-        s,
-        "Equations of motion M*q'' = f, q = ({})",
-        names.join(", ")
-    );
+    let form = if cons.is_some() {
+        "M*q'' + G^T*lambda = f, G*q'' = gamma"
+    } else {
+        "M*q'' = f"
+    };
+    let _ = writeln!(s, "Equations of motion {form}, q = ({})", names.join(", "));
     if !shared.is_empty() {
         let _ = writeln!(
             s,
@@ -102,10 +104,17 @@ pub fn equations_text(c: &mut Compiled) -> String {
     for (name, f) in names.iter().zip(&eq.rhs) {
         let _ = writeln!(s, "  f[{name}] = {}", pool.display_named(*f, shared));
     }
+    if let Some(k) = &cons {
+        constraint_sections_text(c, k, &mut s);
+    }
     let _ = writeln!(s, "\nEquations:");
     let zero_id = |e: ExprId| pool.as_number(e).is_some_and(|x| x.is_zero());
     for i in 0..n {
         let mut lhs = Vec::new();
+        if let Some(k) = &cons {
+            lhs.extend(multiplier_terms_text(c, k, i));
+        }
+        let mut lhs_m = Vec::new();
         for (j, name) in names.iter().enumerate() {
             let m = eq.mass[i][j];
             if zero_id(m) {
@@ -119,21 +128,26 @@ pub fn equations_text(c: &mut Compiled) -> String {
             } else {
                 format!("{}*{acc}", pool.display_named(m, shared))
             };
-            lhs.push(term);
+            lhs_m.push(term);
         }
+        lhs_m.extend(lhs);
         let _ = writeln!(
             s,
             "  {}: {} = {}",
             names[i],
-            lhs.join(" + "),
+            lhs_m.join(" + "),
             pool.display_named(eq.rhs[i], shared)
         );
+    }
+    if let Some(k) = &cons {
+        constraint_equations_text(c, k, &mut s);
     }
     s
 }
 
 /// The same equations as a LaTeX `aligned` block.
 pub fn equations_latex(c: &mut Compiled) -> String {
+    let cons = readable_constraints(c);
     let eq = &readable(c);
     let names = &shared_names(c, eq);
     let pool = &c.model.pool;
@@ -168,7 +182,14 @@ pub fn equations_latex(c: &mut Compiled) -> String {
             };
             lhs.push(term);
         }
-        let sep = if i + 1 < n { " \\\\" } else { "" };
+        if let Some(k) = &cons {
+            lhs.extend(multiplier_terms_latex(c, k, i));
+        }
+        let sep = if i + 1 < n || cons.is_some() {
+            " \\\\"
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
             "  {} &= {}{sep}",
@@ -176,6 +197,170 @@ pub fn equations_latex(c: &mut Compiled) -> String {
             pool.latex_named(eq.rhs[i], names, false)
         );
     }
+    if let Some(k) = &cons {
+        constraint_equations_latex(c, k, &mut s);
+    }
     s.push_str("\\end{aligned}\n");
     s
+}
+
+/// `g`, `G` and `γ` of a constrained model, in their most readable form.
+fn readable_constraints(c: &mut Compiled) -> Option<ergon_mech::ConstraintEquations> {
+    let mut k = c.constraint_code.as_ref()?.equations.clone();
+    let pool = &mut c.model.pool;
+    let mut simplify = |e: &mut ExprId| {
+        if pool.count_ops(&[*e]) <= SIMPLIFY_LIMIT {
+            *e = pool.simplify(*e);
+        }
+    };
+    k.residuals.iter_mut().for_each(&mut simplify);
+    k.jacobian.iter_mut().flatten().for_each(&mut simplify);
+    k.gamma.iter_mut().for_each(&mut simplify);
+    Some(k)
+}
+
+fn is_zero(c: &Compiled, e: ExprId) -> bool {
+    c.model.pool.as_number(e).is_some_and(|x| x.is_zero())
+}
+
+/// The constraints, their Jacobian and `γ`, as text sections.
+fn constraint_sections_text(c: &Compiled, k: &ergon_mech::ConstraintEquations, s: &mut String) {
+    let pool = &c.model.pool;
+    let _ = writeln!(s, "\nConstraints g = 0 (multipliers lambda_NAME):");
+    for (con, g) in c.model.constraints.iter().zip(&k.residuals) {
+        let _ = writeln!(s, "  {}: {} = 0", con.name, pool.display(*g));
+    }
+    let _ = writeln!(
+        s,
+        "\nConstraint Jacobian G = dg/dq (entries that are not zero):"
+    );
+    for (con, row) in c.model.constraints.iter().zip(&k.jacobian) {
+        for (coord, g) in c.model.coords.iter().zip(row) {
+            if !is_zero(c, *g) {
+                let _ = writeln!(
+                    s,
+                    "  G[{}, {}] = {}",
+                    con.name,
+                    coord.name,
+                    pool.display(*g)
+                );
+            }
+        }
+    }
+    let _ = writeln!(s, "\nRight-hand side gamma of G*q'' = gamma:");
+    for (con, g) in c.model.constraints.iter().zip(&k.gamma) {
+        let _ = writeln!(s, "  gamma[{}] = {}", con.name, pool.display(*g));
+    }
+}
+
+/// `G[k, i]*lambda_k` of the equation of coordinate `i`.
+fn multiplier_terms_text(
+    c: &Compiled,
+    k: &ergon_mech::ConstraintEquations,
+    i: usize,
+) -> Vec<String> {
+    let pool = &c.model.pool;
+    c.model
+        .constraints
+        .iter()
+        .zip(&k.jacobian)
+        .filter(|(_, row)| !is_zero(c, row[i]))
+        .map(|(con, row)| {
+            let g = row[i];
+            let lambda = pool.display(con.multiplier);
+            if pool.as_number(g).is_some_and(|x| x.is_one()) {
+                format!("{lambda}")
+            } else if is_sum(c, g) {
+                format!("({})*{lambda}", pool.display(g))
+            } else {
+                format!("{}*{lambda}", pool.display(g))
+            }
+        })
+        .collect()
+}
+
+/// `G q'' = γ`, one line per constraint.
+fn constraint_equations_text(c: &Compiled, k: &ergon_mech::ConstraintEquations, s: &mut String) {
+    let pool = &c.model.pool;
+    for (con, (row, gamma)) in c
+        .model
+        .constraints
+        .iter()
+        .zip(k.jacobian.iter().zip(&k.gamma))
+    {
+        let terms: Vec<String> = c
+            .model
+            .coords
+            .iter()
+            .zip(row)
+            .filter(|(_, g)| !is_zero(c, **g))
+            .map(|(coord, g)| {
+                let acc = format!("{}''", coord.name);
+                if pool.as_number(*g).is_some_and(|x| x.is_one()) {
+                    acc
+                } else if is_sum(c, *g) {
+                    format!("({})*{acc}", pool.display(*g))
+                } else {
+                    format!("{}*{acc}", pool.display(*g))
+                }
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "  {}: {} = {}",
+            con.name,
+            terms.join(" + "),
+            pool.display(*gamma)
+        );
+    }
+}
+
+fn multiplier_terms_latex(
+    c: &Compiled,
+    k: &ergon_mech::ConstraintEquations,
+    i: usize,
+) -> Vec<String> {
+    let pool = &c.model.pool;
+    c.model
+        .constraints
+        .iter()
+        .zip(&k.jacobian)
+        .filter(|(_, row)| !is_zero(c, row[i]))
+        .map(|(con, row)| {
+            let (g, lambda) = (row[i], pool.latex(con.multiplier));
+            if pool.as_number(g).is_some_and(|x| x.is_one()) {
+                lambda
+            } else if is_sum(c, g) {
+                format!("\\left({}\\right) {lambda}", pool.latex(g))
+            } else {
+                format!("{} {lambda}", pool.latex(g))
+            }
+        })
+        .collect()
+}
+
+fn constraint_equations_latex(c: &Compiled, k: &ergon_mech::ConstraintEquations, s: &mut String) {
+    let pool = &c.model.pool;
+    let m = k.len();
+    for (r, (row, gamma)) in k.jacobian.iter().zip(&k.gamma).enumerate() {
+        let terms: Vec<String> = c
+            .model
+            .coords
+            .iter()
+            .zip(row)
+            .filter(|(_, g)| !is_zero(c, **g))
+            .map(|(coord, g)| {
+                let acc = pool.latex(coord.qdd);
+                if pool.as_number(*g).is_some_and(|x| x.is_one()) {
+                    acc
+                } else if is_sum(c, *g) {
+                    format!("\\left({}\\right) {acc}", pool.latex(*g))
+                } else {
+                    format!("{} {acc}", pool.latex(*g))
+                }
+            })
+            .collect();
+        let sep = if r + 1 < m { " \\\\" } else { "" };
+        let _ = writeln!(s, "  {} &= {}{sep}", terms.join(" + "), pool.latex(*gamma));
+    }
 }
