@@ -32,6 +32,8 @@ pub(crate) struct Recipe {
     /// The keys of the dynamics program's modes, then of the rates program's.
     pub keys: Vec<DiscKey>,
     pub backend: Backend,
+    /// `G`, `γ`, `ġ` and the multipliers' symbols of a constrained model.
+    pub constraints: Option<(ergon_mech::ConstraintEquations, Vec<ExprId>)>,
 }
 
 /// The Jacobian program, built on first use and shared by every system of a [`Compiled`]
@@ -65,9 +67,13 @@ impl JacobianSource {
     }
 }
 
-/// The compiled derivative program and its layout: inputs `[t, q, q', q'', s, params,
+/// The compiled derivative program and its layout: inputs `[t, q, q', q'', s, λ, params,
 /// shared modes, own modes]`, outputs `[∂r/∂(y, t) (n × (dim + 1)), ∂s'/∂(y, t)
-/// (ns × (dim + 1)), ∂s'/∂q'' (ns × n), own guards]`, each block row-major.
+/// (ns × (dim + 1)), ∂s'/∂q'' (ns × n), ∂r₂/∂(y, t) (m × (dim + 1)), ∂ġ/∂(y, t)
+/// (m × (dim + 1)), own guards]`, each block row-major. With `m` constraints,
+/// `r = f − M·a − Gᵀλ` and `r₂ = γ − G·a` (`λ` and `a` held), so that
+/// `[M Gᵀ; G 0]·[∂q''/∂y; ∂λ/∂y] = [∂r/∂y; ∂r₂/∂y]`; `ġ`'s rows give the tangent space of
+/// the constraint manifold for a linearization.
 pub(crate) struct JacobianCode {
     program: Program,
     jit: Option<JitFunction>,
@@ -82,6 +88,8 @@ pub(crate) struct JacobianCode {
     own_base: usize,
     own: Vec<Disc>,
     main_outputs: usize,
+    /// Where the constraints' rows `∂r₂/∂(y, t)` start in the outputs (then `∂ġ/∂(y, t)`).
+    pub constraint_base: usize,
 }
 
 impl JacobianCode {
@@ -123,8 +131,10 @@ fn build(recipe: Recipe) -> Result<JacobianCode, String> {
         params,
         keys,
         backend,
+        constraints,
     } = recipe;
     let (n, ns) = (coords.len(), states.len());
+    let lambdas: Vec<ExprId> = constraints.as_ref().map_or(Vec::new(), |c| c.1.clone());
     let mut wrt: Vec<ExprId> = coords.iter().map(|c| c.0).collect();
     wrt.extend(coords.iter().map(|c| c.1));
     wrt.extend(states.iter().map(|s| s.0));
@@ -136,6 +146,12 @@ fn build(recipe: Recipe) -> Result<JacobianCode, String> {
         for (j, c) in coords.iter().enumerate() {
             let m_a = pool.mul(equations.mass[i][j], c.2);
             terms.push(pool.neg(m_a));
+        }
+        if let Some((k, _)) = &constraints {
+            for (row, &l) in k.jacobian.iter().zip(&lambdas) {
+                let g_l = pool.mul(row[i], l);
+                terms.push(pool.neg(g_l));
+            }
         }
         let r = pool.sum(&terms);
         for &x in &wrt {
@@ -152,11 +168,30 @@ fn build(recipe: Recipe) -> Result<JacobianCode, String> {
             roots.push(pool.diff(s.1, c.2));
         }
     }
+    if let Some((k, _)) = &constraints {
+        for (row, &gamma) in k.jacobian.iter().zip(&k.gamma) {
+            let mut terms = vec![gamma];
+            for (g, c) in row.iter().zip(&coords) {
+                let g_a = pool.mul(*g, c.2);
+                terms.push(pool.neg(g_a));
+            }
+            let r2 = pool.sum(&terms);
+            for &x in &wrt {
+                roots.push(pool.diff(r2, x));
+            }
+        }
+        for &v in &k.velocity {
+            for &x in &wrt {
+                roots.push(pool.diff(v, x));
+            }
+        }
+    }
     let mut inputs = vec![time];
     inputs.extend(coords.iter().map(|c| c.0));
     inputs.extend(coords.iter().map(|c| c.1));
     inputs.extend(coords.iter().map(|c| c.2));
     inputs.extend(states.iter().map(|s| s.0));
+    inputs.extend_from_slice(&lambdas);
     let param_base = inputs.len();
     inputs.extend_from_slice(&params);
     let dynamic: Vec<ExprId> = inputs[..param_base].to_vec();
@@ -166,6 +201,7 @@ fn build(recipe: Recipe) -> Result<JacobianCode, String> {
         shared.entry(*key).or_insert((mode_base + k) as u32);
     }
     let main_outputs = roots.len();
+    let constraint_base = (n + ns) * wrt.len() + ns * n;
     let lowered = lower_shared(
         &pool,
         &roots,
@@ -191,6 +227,7 @@ fn build(recipe: Recipe) -> Result<JacobianCode, String> {
         own_base: mode_base + keys.len(),
         own: lowered.discs,
         main_outputs,
+        constraint_base,
     })
 }
 

@@ -373,3 +373,43 @@ mod tests {
         assert_eq!(dependent_rows(m, n, &g), vec![0, 2]);
     }
 }
+
+/// `[M Gᵀ; G 0]⁻¹·B` for the row-major `(n + m) × cols` matrix `B`, first `n` rows only
+/// (the derivatives of `q''`), by nalgebra's LU: the exact Jacobian of a constrained system.
+pub(crate) fn solve_augmented_columns(
+    n: usize,
+    m: usize,
+    m_upper: &[f64],
+    g: &[f64],
+    b: &[f64],
+    cols: usize,
+) -> Result<Vec<f64>, String> {
+    let big = n + m;
+    let mut a = nalgebra::DMatrix::<f64>::zeros(big, big);
+    let mut k = 0;
+    for i in 0..n {
+        for j in i..n {
+            a[(i, j)] = m_upper[k];
+            a[(j, i)] = m_upper[k];
+            k += 1;
+        }
+    }
+    for r in 0..m {
+        for i in 0..n {
+            a[(n + r, i)] = g[r * n + i];
+            a[(i, n + r)] = g[r * n + i];
+        }
+    }
+    let rhs = nalgebra::DMatrix::from_row_slice(big, cols, b);
+    let x = a
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| "the augmented matrix [M G'; G 0] is singular".to_string())?;
+    let mut out = vec![0.0; n * cols];
+    for i in 0..n {
+        for j in 0..cols {
+            out[i * cols + j] = x[(i, j)];
+        }
+    }
+    Ok(out)
+}

@@ -83,11 +83,22 @@ impl Compiled {
         let mut jac = vec![0.0; dim * dim];
         sys.fill_jacobian(t, &y, &mut jac).map_err(fail)?;
         let a: Vec<Vec<f64>> = jac.chunks(dim.max(1)).map(|r| r.to_vec()).collect();
+        // A constrained system moves on its manifold: its small motions are those of A
+        // restricted to the tangent space (an orthonormal basis Z of the null space of
+        // [∂g/∂y; ∂ġ/∂y]), Zᵀ·A·Z; the 2m directions off it only drift (zero eigenvalues).
+        let tangent = sys.tangent_rows().map(|rows| tangent_basis(&rows, dim));
         let mut dy = vec![0.0; dim];
         sys.rhs(t, &y, &mut dy).map_err(fail)?;
         let mass = sys.mass_upper(t, &y);
-        let (b, input_names) = self.input_matrix(t, &y, &dy, &mass, &values.params)?;
-        let eigenvalues = eigenvalues(&a).ok_or_else(|| {
+        let (b, input_names) = if tangent.is_some() && !self.model.inputs.is_empty() {
+            return Err(EngineError::Linearize(
+                "the input matrix B of a model with constraints is not supported yet".into(),
+            ));
+        } else {
+            self.input_matrix(t, &y, &dy, &mass, &values.params)?
+        };
+        let reduced = tangent.as_ref().map(|z| project_onto(&a, z));
+        let eigenvalues = eigenvalues(reduced.as_ref().unwrap_or(&a)).ok_or_else(|| {
             EngineError::Linearize(format!(
                 "at t = {t}: the eigenvalues of the {dim}x{dim} state matrix did not converge"
             ))
@@ -261,4 +272,29 @@ fn eigenvalues(a: &[Vec<f64>]) -> Option<Vec<(f64, f64)>> {
         mx.total_cmp(&my).then(x.1.total_cmp(&y.1))
     });
     Some(ev)
+}
+
+/// An orthonormal basis (columns of the returned `dim × k` matrix) of the null space of the
+/// row-major `rows` (`r × dim`): the eigenvectors of `rowsᵀ·rows` whose eigenvalues vanish
+/// (below 1e-10 of the largest).
+fn tangent_basis(rows: &[f64], dim: usize) -> DMatrix<f64> {
+    let r = rows.len() / dim.max(1);
+    let c = DMatrix::from_row_slice(r, dim, rows);
+    let ctc = c.transpose() * &c;
+    let eig = nalgebra::SymmetricEigen::new(ctc);
+    let big = eig.eigenvalues.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let keep: Vec<usize> = (0..dim)
+        .filter(|&i| eig.eigenvalues[i].abs() <= 1e-10 * big.max(1e-300))
+        .collect();
+    DMatrix::from_fn(dim, keep.len(), |i, j| eig.eigenvectors[(i, keep[j])])
+}
+
+/// `Zᵀ·A·Z` for the orthonormal columns `Z`.
+fn project_onto(a: &[Vec<f64>], z: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    let dim = a.len();
+    let am = DMatrix::from_fn(dim, dim, |i, j| a[i][j]);
+    let r = z.transpose() * am * z;
+    (0..r.nrows())
+        .map(|i| (0..r.ncols()).map(|j| r[(i, j)]).collect())
+        .collect()
 }

@@ -469,6 +469,10 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         params,
         keys,
         backend,
+        constraints: cons.as_ref().map(|c| {
+            let lambdas = model.constraints.iter().map(|k| k.multiplier).collect();
+            (c.equations.clone(), lambdas)
+        }),
     };
     let constraint_code = cons
         .map(|c| c.compile(&mut model, backend))

@@ -495,12 +495,16 @@ impl MechSystem {
         let mass = self.outputs[..self.n_mass].to_vec();
         let qdd = self.qdd.clone();
         let modes = self.modes();
+        let lambda = self.multipliers().to_vec();
+        let m = lambda.len();
+        let g = self.outputs[self.n_mass + n..self.n_mass + n + m * n].to_vec();
         let work = self.jac_work()?;
         let code = Arc::clone(&work.code);
         work.inputs[0] = t;
         work.inputs[1..1 + 2 * n].copy_from_slice(&y[..2 * n]);
         work.inputs[1 + 2 * n..1 + 3 * n].copy_from_slice(&qdd);
         work.inputs[1 + 3 * n..1 + 3 * n + ns].copy_from_slice(&y[2 * n..2 * n + ns]);
+        work.inputs[1 + 3 * n + ns..1 + 3 * n + ns + m].copy_from_slice(&lambda);
         work.inputs[code.mode_base..code.mode_base + modes.len()].copy_from_slice(&modes);
         code.settle_and_eval(&mut *work.eval, &mut work.inputs, &mut work.outputs);
         let out = &work.outputs;
@@ -509,9 +513,17 @@ impl MechSystem {
             jac[i * dim + n + i] = 1.0;
         }
         // `dim` counts the time column from here on.
-        // X = M⁻¹ ∂r/∂y, n × dim, from one factorization.
-        let x = crate::jacobian::solve_columns(&mass, n, &out[..n * dim], dim)
-            .map_err(SystemError::new)?;
+        // X = M⁻¹ ∂r/∂y, n × dim, from one factorization; with constraints, the first n
+        // rows of [M Gᵀ; G 0]⁻¹ [∂r/∂y; ∂r₂/∂y].
+        let x = if m == 0 {
+            crate::jacobian::solve_columns(&mass, n, &out[..n * dim], dim)
+        } else {
+            let base = code.constraint_base;
+            let mut b = out[..n * dim].to_vec();
+            b.extend_from_slice(&out[base..base + m * dim]);
+            crate::kkt::solve_augmented_columns(n, m, &mass, &g, &b, dim)
+        }
+        .map_err(SystemError::new)?;
         for i in 0..n {
             jac[(n + i) * dim..(n + i + 1) * dim].copy_from_slice(&x[i * dim..(i + 1) * dim]);
         }
@@ -685,9 +697,7 @@ impl OdeSystem for MechSystem {
     fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut [f64]) -> Result<bool, SystemError> {
         // A stuck coordinate's friction depends on the state through the solve for it,
         // which the compiled derivatives do not see: differences are exact enough.
-        // The compiled derivatives are those of the unconstrained equations: a constrained
-        // system's Jacobian is formed by differences.
-        if self.jacobian.is_none() || self.stiction.any_stuck() || self.constraints.is_some() {
+        if self.jacobian.is_none() || self.stiction.any_stuck() {
             return Ok(false);
         }
         self.fill_jacobian(t, y, jac)?;
@@ -700,7 +710,7 @@ impl OdeSystem for MechSystem {
         y: &[f64],
         dfdt: &mut [f64],
     ) -> Result<bool, SystemError> {
-        if self.jacobian.is_none() || self.stiction.any_stuck() || self.constraints.is_some() {
+        if self.jacobian.is_none() || self.stiction.any_stuck() {
             return Ok(false);
         }
         self.fill_time_derivative(t, y, dfdt)?;

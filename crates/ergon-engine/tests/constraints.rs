@@ -225,3 +225,108 @@ fn redundant_constraints_stop_the_run_naming_both() {
         other => panic!("{:?}", other.map(|r| r.failure)),
     }
 }
+
+#[test]
+fn the_exact_jacobian_of_a_constrained_system_matches_differences() {
+    use ergon_solve::OdeSystem;
+    let c = compile("andrews.erg", Backend::Jit);
+    let (values, ..) = c.prepare(&RunOptions::default()).unwrap();
+    let mut sys = c.system(&values.params);
+    let mut y = values.y0();
+    let dim = y.len();
+    // Moving, off the start: velocities made consistent by the projection.
+    for (i, v) in y[7..14].iter_mut().enumerate() {
+        *v = 50.0 * (i as f64 + 1.0).sin();
+    }
+    sys.consistent_start(0.0, &mut y, &[]).unwrap();
+    sys.update_modes(0.0, &y).unwrap();
+    let mut jac = vec![0.0; dim * dim];
+    assert!(
+        sys.jacobian(0.0, &y, &mut jac).unwrap(),
+        "an exact Jacobian"
+    );
+    let (mut fp, mut fm) = (vec![0.0; dim], vec![0.0; dim]);
+    let mut worst = 0.0f64;
+    let scale = jac.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for j in 0..dim {
+        let h = 1e-6 * (1.0 + y[j].abs());
+        let (mut yp, mut ym) = (y.clone(), y.clone());
+        yp[j] += h;
+        ym[j] -= h;
+        sys.rhs(0.0, &yp, &mut fp).unwrap();
+        sys.rhs(0.0, &ym, &mut fm).unwrap();
+        for i in 0..dim {
+            let fd = (fp[i] - fm[i]) / (2.0 * h);
+            worst = worst.max((fd - jac[i * dim + j]).abs());
+        }
+    }
+    assert!(
+        worst < 1e-6 * scale,
+        "Jacobian off by {worst:.2e} (scale {scale:.2e})"
+    );
+}
+
+#[test]
+fn the_stiff_method_runs_constrained_models_with_the_exact_jacobian() {
+    let opts = RunOptions {
+        method: Some("rodas".into()),
+        ..tight()
+    };
+    let r = run("andrews.erg", &opts);
+    assert!(!r.stats.jacobian_fd);
+    let last = r.rows.last().unwrap();
+    for (i, want) in ANDREWS_Q.iter().enumerate() {
+        let rel = (last[1 + i] - want).abs() / want.abs();
+        assert!(rel < 1e-8, "{}: {rel:.1e}", r.columns[1 + i]);
+    }
+    let auto = RunOptions {
+        method: Some("auto".into()),
+        ..tight()
+    };
+    let a = run("cartesian_double_pendulum.erg", &auto);
+    let d = run("cartesian_double_pendulum.erg", &tight());
+    assert!(max_diff(&column(&a, "x2"), &column(&d, "x2")) < 1e-8);
+}
+
+#[test]
+fn linearization_on_the_manifold_matches_minimal_coordinates() {
+    let opts = RunOptions {
+        overrides: vec![("th10".into(), 0.0), ("th20".into(), 0.0)],
+        ..RunOptions::default()
+    };
+    let mut cart = compile("cartesian_double_pendulum.erg", Backend::Jit);
+    let lc = cart.linearize(&opts, None).unwrap();
+    let opts = RunOptions {
+        overrides: vec![("th1".into(), 0.0), ("th2".into(), 0.0)],
+        ..RunOptions::default()
+    };
+    let mut ang = compile("double_pendulum.erg", Backend::Jit);
+    let la = ang.linearize(&opts, None).unwrap();
+    assert_eq!(lc.eigenvalues.len(), 4, "{:?}", lc.eigenvalues);
+    for (a, b) in lc.eigenvalues.iter().zip(&la.eigenvalues) {
+        assert!(
+            (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9,
+            "{a:?} {b:?}"
+        );
+    }
+}
+
+#[test]
+fn derive_prints_the_constraint_jacobian_and_the_constrained_equations() {
+    let mut c = compile("cartesian_pendulum.erg", Backend::Interpreter);
+    let text = ergon_engine::equations_text(&mut c);
+    for line in [
+        "Equations of motion M*q'' + G^T*lambda = f, G*q'' = gamma, q = (x, y)",
+        "  G[rod, x] = 2*x",
+        "  gamma[rod] = -2*x'^2 - 2*y'^2",
+        "  x: m*x'' + 2*x*lambda_rod = 0",
+        "  rod: 2*x*x'' + 2*y*y'' = -2*x'^2 - 2*y'^2",
+    ] {
+        assert!(text.contains(line), "{line}\n{text}");
+    }
+    let latex = ergon_engine::equations_latex(&mut c);
+    assert!(
+        latex.contains("m \\ddot{x} + 2 x \\lambda_{rod} &= 0"),
+        "{latex}"
+    );
+}

@@ -307,3 +307,24 @@ impl MechSystem {
         Ok(Correction { changes })
     }
 }
+
+impl MechSystem {
+    /// The rows `∂g/∂y` and `∂ġ/∂y` (`2m × dim`, row-major) at the point of the last
+    /// [`MechSystem::fill_jacobian`]: their null space is the tangent space of the
+    /// constraint manifold. `None` without constraints.
+    pub(crate) fn tangent_rows(&self) -> Option<Vec<f64>> {
+        let c = self.constraints.as_ref()?;
+        let (n, m) = (self.n, c.m);
+        let dim = 2 * n + self.ns;
+        let work = self.jac_work.as_ref()?;
+        let base = work.code.constraint_base + m * (dim + 1);
+        let mut rows = vec![0.0; 2 * m * dim];
+        for r in 0..m {
+            let g = &self.outputs[self.n_mass + n + r * n..self.n_mass + n + (r + 1) * n];
+            rows[r * dim..r * dim + n].copy_from_slice(g);
+            let dv = &work.outputs[base + r * (dim + 1)..base + r * (dim + 1) + dim];
+            rows[(m + r) * dim..(m + r + 1) * dim].copy_from_slice(dv);
+        }
+        Some(rows)
+    }
+}
