@@ -119,20 +119,6 @@ impl ConstraintCode {
     }
 }
 
-/// What does not work with constraints yet, refused with a message rather than run wrong.
-pub(crate) fn check_supported(model: &Model) -> Result<(), EngineError> {
-    if model.constraints.is_empty() {
-        return Ok(());
-    }
-    if let Some(init) = model.inits.first() {
-        return Err(EngineError::Init {
-            message: "`init steady` and `init solve` are not supported in a model with constraints yet: its accelerations come from the augmented system, which the initialization does not solve".into(),
-            span: Some(init.span),
-        });
-    }
-    Ok(())
-}
-
 impl crate::Compiled {
     /// Moves the initial values onto the constraint manifold (keeping those `init keep`
     /// names) and returns what changed, in the user's words.

@@ -48,7 +48,15 @@ pub(crate) struct InitCode {
 
 impl InitCode {
     /// Compile the `init` statements of `model` (inputs already substituted).
-    pub fn build(model: &mut Model, equations: &Equations) -> Result<Self, EngineError> {
+    ///
+    /// With constraints, an equation in the accelerations is solved with the constrained
+    /// equations `f − M·q'' − Gᵀλ = 0`, `γ − G·q'' = 0` (the multipliers unknowns too).
+    pub fn build(
+        model: &mut Model,
+        equations: &Equations,
+        constraints: Option<&ergon_mech::ConstraintEquations>,
+    ) -> Result<Self, EngineError> {
+        let lambdas: Vec<ExprId> = model.constraints.iter().map(|c| c.multiplier).collect();
         let mut code = InitCode::default();
         let inits = model.inits.clone();
         // Values fixed by an earlier statement are given, not computed, in later ones.
@@ -81,6 +89,12 @@ impl InitCode {
                         let m_a = pool.mul(equations.mass[i][j], a);
                         terms.push(pool.neg(m_a));
                     }
+                    if let Some(k) = constraints {
+                        for (row, &l) in k.jacobian.iter().zip(&lambdas) {
+                            let g_l = pool.mul(row[i], l);
+                            terms.push(pool.neg(g_l));
+                        }
+                    }
                     let r = pool.sum(&terms);
                     residuals.push(if subs.is_empty() {
                         r
@@ -89,6 +103,22 @@ impl InitCode {
                     });
                 }
                 wrt.extend_from_slice(&qdd);
+                if let Some(k) = constraints {
+                    for (row, &gamma) in k.jacobian.iter().zip(&k.gamma) {
+                        let mut terms = vec![gamma];
+                        for (g, &a) in row.iter().zip(&qdd) {
+                            let g_a = pool.mul(*g, a);
+                            terms.push(pool.neg(g_a));
+                        }
+                        let r = pool.sum(&terms);
+                        residuals.push(if subs.is_empty() {
+                            r
+                        } else {
+                            pool.subs(r, &subs)
+                        });
+                    }
+                    wrt.extend_from_slice(&lambdas);
+                }
             }
             let mut roots = residuals.clone();
             for &r in &residuals {
@@ -161,13 +191,14 @@ impl InitCode {
     }
 }
 
-/// The input symbols of every init program: `[t, q, q', s, q'', params]`.
+/// The input symbols of every init program: `[t, q, q', s, q'', λ, params]`.
 fn input_symbols(model: &Model) -> Vec<ExprId> {
     let mut v = vec![model.time];
     v.extend(model.coords.iter().map(|c| c.q));
     v.extend(model.coords.iter().map(|c| c.qd));
     v.extend(model.states.iter().map(|s| s.symbol));
     v.extend(model.coords.iter().map(|c| c.qdd));
+    v.extend(model.constraints.iter().map(|c| c.multiplier));
     v.extend(model.params.iter().map(|p| p.symbol));
     v
 }
@@ -260,18 +291,33 @@ impl InitProgram {
     /// solved values of the user's unknowns.
     fn newton(&self, model: &Model, t0: f64, values: &Values) -> Result<Vec<f64>, EngineError> {
         let (n, ns) = (model.coords.len(), model.states.len());
-        let mut x = vec![0.0; 1 + 3 * n + ns + values.params.len()];
+        let nc = model.constraints.len();
+        let mut x = vec![0.0; 1 + 3 * n + ns + nc + values.params.len()];
         x[0] = t0;
         x[1..1 + n].copy_from_slice(&values.x0);
         x[1 + n..1 + 2 * n].copy_from_slice(&values.v0);
         x[1 + 2 * n..1 + 2 * n + ns].copy_from_slice(&values.s0);
-        x[1 + 3 * n + ns..].copy_from_slice(&values.params);
+        x[1 + 3 * n + ns + nc..].copy_from_slice(&values.params);
         let m = self.slots.len();
         let mut eval =
             Interpreter::new(&self.program).map_err(|e| EngineError::Compile(e.to_string()))?;
         let mut out = vec![0.0; m + m * m];
         let norm = |out: &[f64]| out[..m].iter().map(|r| r * r).sum::<f64>().sqrt();
         eval.eval(&x, &mut out);
+        if nc > 0 && self.slots.len() > self.unknowns.len() {
+            // The accelerations and multipliers start as the solution of their (linear)
+            // equations at the starting point: from zero multipliers the constrained
+            // system's Jacobian is singular (the constraint forces do not yet depend on
+            // the positions).
+            let k = self.unknowns.len();
+            let sub = DMatrix::from_fn(m - k, m - k, |i, j| out[m + (k + i) * m + k + j]);
+            if let Ok(step) = newton_step(&sub, &out[k..m]) {
+                for (&s, d) in self.slots[k..].iter().zip(step.iter()) {
+                    x[s] += d;
+                }
+                eval.eval(&x, &mut out);
+            }
+        }
         let mut r_norm = norm(&out);
         let mut iterations = 0;
         let stop = loop {
@@ -346,9 +392,15 @@ impl InitProgram {
         iterations: usize,
         stop: Stop,
     ) -> EngineError {
+        let n = model.coords.len();
         let name = |j: usize| match self.unknowns.get(j) {
             Some(&u) => model.unknown_name(u),
-            None => format!("{}''", model.coords[j - self.unknowns.len()].name),
+            None if j - self.unknowns.len() < n => {
+                format!("{}''", model.coords[j - self.unknowns.len()].name)
+            }
+            None => ergon_model::Model::multiplier_name(
+                &model.constraints[j - self.unknowns.len() - n].name,
+            ),
         };
         let point = self
             .unknowns

@@ -376,8 +376,7 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
     let cons = crate::constrained::derive(&mut model, &system.coords);
     let extra = cons.as_ref().map_or(Vec::new(), |c| c.dynamics_roots());
     let (equations, roots) = cheaper(&mut model.pool, equations, forward, &extra);
-    crate::constrained::check_supported(&model)?;
-    let init = InitCode::build(&mut model, &equations)?;
+    let init = InitCode::build(&mut model, &equations, cons.as_ref().map(|c| &c.equations))?;
     let n = model.coords.len();
     let params: Vec<ExprId> = model.params.iter().map(|p| p.symbol).collect();
     let mut inputs = vec![model.time];

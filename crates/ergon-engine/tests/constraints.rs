@@ -330,3 +330,30 @@ fn derive_prints_the_constraint_jacobian_and_the_constrained_equations() {
         "{latex}"
     );
 }
+
+/// A pendulum pushed sideways by a constant force hangs at `tan(phi) = F0/(m*g)`.
+const PUSHED: &str = "
+param m = 1, l = 1, g = 9.81, F0 = 3
+coord x = 0.5, x' = 0
+coord y = -0.8, y' = 0
+T = 1/2*m*(x'^2 + y'^2)
+V = m*g*y
+F(x) = F0
+constraint rod: x^2 + y^2 = l^2
+init solve x, y : x'' = 0, x^2 + y^2 = l^2
+sim stop = 1, print = 0.5
+output x, y, x'', y'', lambda_rod
+";
+
+#[test]
+fn init_solve_uses_the_constrained_accelerations() {
+    let r = run_source(PUSHED, &tight());
+    let phi = (3.0f64 / 9.81).atan();
+    for row in &r.rows {
+        assert!((row[1] - phi.sin()).abs() < 1e-9, "{row:?}");
+        assert!((row[2] + phi.cos()).abs() < 1e-9, "{row:?}");
+        assert!(row[3].abs() < 1e-9 && row[4].abs() < 1e-9, "{row:?}");
+        // 2*l*lambda is the rod's pull: the weight and the push together.
+        assert!((2.0 * row[5] - 9.81f64.hypot(3.0)).abs() < 1e-9, "{row:?}");
+    }
+}
