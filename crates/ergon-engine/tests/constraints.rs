@@ -357,3 +357,59 @@ fn init_solve_uses_the_constrained_accelerations() {
         assert!((2.0 * row[5] - 9.81f64.hypot(3.0)).abs() < 1e-9, "{row:?}");
     }
 }
+
+#[test]
+fn events_and_first_order_states_work_on_constrained_models() {
+    let cart = "
+param m = 1, l = 1, g = 9.81, th0 = 0.5
+coord x = l*sin(th0), x' = 0
+coord y = -l*cos(th0), y' = 0
+state s = 0 : s' = x
+T = 1/2*m*(x'^2 + y'^2)
+V = m*g*y
+constraint rod: x^2 + y^2 = l^2
+when x < -0.3: stop \"swung past\"
+sim stop = 5, print = 0.05
+output x, s
+";
+    let ang = "
+param m = 1, l = 1, g = 9.81, th0 = 0.5
+coord th = th0, th' = 0
+state s = 0 : s' = l*sin(th)
+T = 1/2*m*l^2*th'^2
+V = -m*g*l*cos(th)
+when l*sin(th) < -0.3: stop \"swung past\"
+sim stop = 5, print = 0.05
+output x = l*sin(th), s
+";
+    let (a, b) = (run_source(cart, &tight()), run_source(ang, &tight()));
+    let (ta, tb) = (a.stopped.as_ref().unwrap().0, b.stopped.as_ref().unwrap().0);
+    assert!((ta - tb).abs() < 1e-9, "stops at {ta} and {tb}");
+    assert!(max_diff(&column(&a, "s"), &column(&b, "s")) < 1e-8);
+    assert!(max_diff(&column(&a, "x"), &column(&b, "x")) < 1e-8);
+}
+
+#[test]
+fn coulomb_friction_sticks_a_constrained_slider() {
+    let model = "
+param r = 0.05, Lr = 0.2, Jc = 2e-3, mr = 0.5, ms = 1.0, k = 400, Fc = 2
+coord th = 0.8, th' = 0
+coord phi = 0.2, phi' = 0
+coord s = 0.25, s' = 0
+init keep th
+let xr = r*cos(th) + Lr/2*cos(phi)
+let yr = r*sin(th) - Lr/2*sin(phi)
+T = 1/2*Jc*th'^2 + 1/2*mr*(xr'^2 + yr'^2) + 1/2*(mr*Lr^2/12)*phi'^2 + 1/2*ms*s'^2
+V = 1/2*k*(s - 0.22)^2
+F(s) = -Fc*sign(1, s')
+constraint pin: [r*cos(th) + Lr*cos(phi), r*sin(th) - Lr*sin(phi)] = [s, 0]
+sim stop = 2, print = 0.25
+output th, s, s'
+";
+    let run = run_source(model, &RunOptions::default());
+    let last = run.rows.last().unwrap();
+    assert_eq!(last[3], 0.0, "stuck: {last:?}");
+    // Held by friction: the spring pulls with less than Fc.
+    assert!((400.0 * (last[2] - 0.22)).abs() < 2.0, "{last:?}");
+    assert!(last[2] < 0.2316, "it moved before it stuck: {last:?}");
+}

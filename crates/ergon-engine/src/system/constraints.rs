@@ -148,6 +148,10 @@ impl MechSystem {
         );
         let mut converged = false;
         for _ in 0..MAX_NEWTON {
+            if ConstraintPart::max_abs(&c.outputs[..m]) == 0.0 {
+                converged = true;
+                break;
+            }
             let (r, g) = (c.outputs[..m].to_vec(), c.outputs[m..m + m * n].to_vec());
             let old = y[..n].to_vec();
             if c.proj.project(&g, &r, free, &mut y[..n]).is_err() {
@@ -180,9 +184,10 @@ impl MechSystem {
             c.outputs[m + m * n..].to_vec(),
             c.outputs[m..m + m * n].to_vec(),
         );
-        if c.proj
-            .project(&g, &r, &free[n..2 * n], &mut y[n..2 * n])
-            .is_err()
+        if ConstraintPart::max_abs(&r) > 0.0
+            && c.proj
+                .project(&g, &r, &free[n..2 * n], &mut y[n..2 * n])
+                .is_err()
         {
             return Err(SystemError::mass_matrix(c.rank_message(n)));
         }
@@ -201,9 +206,24 @@ impl MechSystem {
         };
         let project = c.project;
         let (before, moved) = if project {
-            let free = vec![true; 2 * n];
+            let mut free = vec![true; 2 * n];
+            if self.stiction.any_stuck() {
+                // A stuck coordinate's velocity is held at exactly 0 (see `stiction`): the
+                // others take up the correction.
+                for i in 0..n {
+                    if y[n + i] == 0.0 {
+                        free[n + i] = false;
+                    }
+                }
+            }
             let old = y.to_vec();
-            let before = self.project(t, y, &free, 1e-14)?;
+            let before = match self.project(t, y, &free, 1e-14) {
+                Err(_) if free.contains(&false) => {
+                    y.copy_from_slice(&old);
+                    self.project(t, y, &vec![true; 2 * n], 1e-14)?
+                }
+                other => other?,
+            };
             (before, old != y)
         } else {
             (self.residuals_at(t, y), false)
