@@ -898,6 +898,22 @@ impl Compiled {
                 (f64::NAN, msg.clone(), FailureKind::InvalidSettings)
             }
         };
+        // A run of a constrained model that breaks down near a singular configuration says
+        // so, with the constraints involved.
+        let message = match e {
+            IntegrationError::System { y, .. }
+            | IntegrationError::NonFinite { y, .. }
+            | IntegrationError::StepTooSmall { y, .. }
+            | IntegrationError::TooManySteps { y, .. }
+                if !message.contains("G loses rank") =>
+            {
+                match sys.near_dependency(t, y) {
+                    Some(note) => format!("{message}: {note}"),
+                    None => message,
+                }
+            }
+            _ => message,
+        };
         RunFailure { t, message, kind }
     }
 }

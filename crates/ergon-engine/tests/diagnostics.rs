@@ -1,6 +1,8 @@
 //! File-based diagnostics tests: each `tests/diagnostics/model/NAME.erg` is checked through
 //! the whole front end (parse, elaborate, derive, settings), and the rendered diagnostics must
-//! equal `NAME.stderr` beside it. `ERGON_BLESS=1` rewrites the expected files.
+//! equal `NAME.stderr` beside it; a file with the line `# diagnostics: run` is also run, and
+//! its failure message is part of what is expected. `ERGON_BLESS=1` rewrites the expected
+//! files.
 
 mod common;
 
@@ -28,6 +30,19 @@ fn diagnose(source: &str, name: &str) -> String {
             Some(d) => render(&[d]),
             None => format!("error: {e}\n"),
         };
+    } else if source.contains("# diagnostics: run") {
+        // A model that is valid but whose run fails (a singular configuration reached).
+        match compiled.run(&RunOptions::default()) {
+            Ok(run) => {
+                if let Some(f) = run.failure {
+                    // The state at the failure is left out: its last digits depend on the
+                    // steps taken, which are not what this file checks.
+                    let what = f.message.split(" at t = ").next().unwrap_or_default();
+                    out += &format!("error: the simulation failed: {what} at t = {:.6}\n", f.t);
+                }
+            }
+            Err(e) => out += &format!("error: {e}\n"),
+        }
     }
     out
 }

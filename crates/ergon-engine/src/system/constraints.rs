@@ -162,7 +162,14 @@ impl MechSystem {
                 .iter()
                 .zip(&y[..n])
                 .fold(0.0f64, |a, (o, v)| a.max((o - v).abs() / (1.0 + v.abs())));
-            if step <= tol || ConstraintPart::max_abs(&c.outputs[..m]) == 0.0 {
+            let (was, now) = (
+                ConstraintPart::max_abs(&r),
+                ConstraintPart::max_abs(&c.outputs[..m]),
+            );
+            let size = 1.0 + ConstraintPart::max_abs(&y[..n]);
+            // Converged: the step is negligible, or the residual is at rounding level and
+            // no longer decreasing (steps near a singular configuration stay larger).
+            if step <= tol || now == 0.0 || (now >= 0.5 * was && now <= 1e-13 * size) {
                 converged = true;
                 break;
             }
@@ -346,5 +353,37 @@ impl MechSystem {
             rows[(m + r) * dim..(m + r + 1) * dim].copy_from_slice(dv);
         }
         Some(rows)
+    }
+}
+
+impl MechSystem {
+    /// When the constraints at `(t, y)` are close to dependent (the smallest eigenvalue of
+    /// the Gram matrix of `G`'s normalized rows below 1e-3: 1 for orthogonal rows, 0 for
+    /// dependent ones), which they are, for a failure message.
+    pub(crate) fn near_dependency(&mut self, t: f64, y: &[f64]) -> Option<String> {
+        let n = self.n;
+        let c = self.constraints.as_mut()?;
+        let m = c.m;
+        c.eval_at(t, y, n);
+        let mut rows = c.outputs[m..m + m * n].to_vec();
+        for r in rows.chunks_mut(n.max(1)) {
+            let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if norm > 0.0 {
+                r.iter_mut().for_each(|v| *v /= norm);
+            }
+        }
+        let gram = nalgebra::DMatrix::from_fn(m, m, |a, b| {
+            (0..n)
+                .map(|i| rows[a * n + i] * rows[b * n + i])
+                .sum::<f64>()
+        });
+        let eig = nalgebra::SymmetricEigen::new(gram);
+        let smallest = eig.eigenvalues.iter().fold(f64::INFINITY, |a, v| a.min(*v));
+        if !(smallest < 1e-3) {
+            return None;
+        }
+        let mut msg = c.rank_message(n);
+        msg = msg.replacen(" singular here", " nearly singular there", 1);
+        Some(format!("{msg}; the smallest eigenvalue of the Gram matrix of its normalized rows is {smallest:.1e}"))
     }
 }
