@@ -73,6 +73,11 @@ def _double_pendulum(q, p):
     return T, V, sp.Integer(0), [sp.Integer(0)] * 2, []
 
 
+def _pendulum(q, p):
+    T, V = _chain(q, [p["m"]], [p["l"]], p["g"])
+    return T, V, sp.Integer(0), [sp.Integer(0)], []
+
+
 def _nlink5(q, p):
     T, V = _chain(q, [p["m"]] * 5, [p["l"]] * 5, p["g"])
     return T, V, sp.Integer(0), [sp.Integer(0)] * 5, []
@@ -113,6 +118,13 @@ PROBLEMS = [
         dict(m1=1.0, m2=1.0, l1=1.0, l2=1.0, g=9.81),
         _double_pendulum, [0.5, 0.3], [0.0, 0.0], 0.0, 10.0, 0.1,
         ["th1", "th1'", "th2", "th2'", "E"], conservative=True,
+    ),
+    Problem(
+        # The minimal-coordinate form of models/cartesian_pendulum.erg.
+        "pendulum", ["th"],
+        dict(m=1.0, l=1.0, g=9.81),
+        _pendulum, [0.5], [0.0], 0.0, 10.0, 0.1,
+        ["th", "th'", "E"], conservative=True,
     ),
     Problem(
         "nlink5", ["q1", "q2", "q3", "q4", "q5"],

@@ -413,3 +413,39 @@ output th, s, s'
     assert!((400.0 * (last[2] - 0.22)).abs() < 2.0, "{last:?}");
     assert!(last[2] < 0.2316, "it moved before it stuck: {last:?}");
 }
+
+/// A reference CSV's column.
+fn ref_column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
+    let k = header.iter().position(|c| c == name).expect("column");
+    rows.iter().map(|r| r[k]).collect()
+}
+
+#[test]
+fn cartesian_models_match_the_sympy_scipy_references_in_minimal_coordinates() {
+    // tests/reference/pendulum.csv and double_pendulum.csv: bench/reference/make_reference.py.
+    let (h, rows) = reference("pendulum");
+    let cart = run("cartesian_pendulum.erg", &tight());
+    let th = ref_column(&h, &rows, "th");
+    let x: Vec<f64> = th.iter().map(|t| t.sin()).collect();
+    let y: Vec<f64> = th.iter().map(|t| -t.cos()).collect();
+    assert!(max_diff(&column(&cart, "x"), &x) < 1e-8);
+    assert!(max_diff(&column(&cart, "y"), &y) < 1e-8);
+    assert!(max_diff(&column(&cart, "E"), &ref_column(&h, &rows, "E")) < 1e-8);
+
+    let (h, rows) = reference("double_pendulum");
+    let cart = run("cartesian_double_pendulum.erg", &tight());
+    let (th1, th2) = (ref_column(&h, &rows, "th1"), ref_column(&h, &rows, "th2"));
+    let x2: Vec<f64> = th1
+        .iter()
+        .zip(&th2)
+        .map(|(a, b)| a.sin() + b.sin())
+        .collect();
+    let y2: Vec<f64> = th1
+        .iter()
+        .zip(&th2)
+        .map(|(a, b)| -a.cos() - b.cos())
+        .collect();
+    assert!(max_diff(&column(&cart, "x2"), &x2) < 1e-8);
+    assert!(max_diff(&column(&cart, "y2"), &y2) < 1e-8);
+    assert!(max_diff(&column(&cart, "E"), &ref_column(&h, &rows, "E")) < 1e-8);
+}
