@@ -2,7 +2,11 @@
 //! derivation + compilation of the n-link pendulum, and one right-hand-side evaluation of
 //! compiled code against a hand-written Rust function for the same 5-link system.
 //!
-//! `cargo bench -p ergon-engine --bench pipeline`
+//! Constrained models: Andrews' squeezing mechanism to t = 0.03 at rtol 1e-8, the whole
+//! process from the model text (parse, derive, compile, simulate), and one right-hand side
+//! of the Cartesian double pendulum (augmented solve) against the same system in its angles.
+//!
+//! `cargo bench -p ergon-engine --bench pipeline` (`-- constrained` for those alone)
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ergon_engine::problems::{nlink_hand_written, nlink_pendulum};
@@ -94,5 +98,67 @@ fn simulate(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, derive_and_compile, rhs, simulate);
+fn model_text(name: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../models")
+        .join(name);
+    std::fs::read_to_string(path).expect("model file")
+}
+
+fn constrained(c: &mut Criterion) {
+    let mut group = c.benchmark_group("constrained");
+    group.sample_size(20);
+    let andrews = model_text("andrews.erg");
+    group.bench_function(
+        "andrews to t = 0.03, rtol 1e-8: parse, derive, compile, simulate",
+        |b| {
+            b.iter(|| {
+                let loaded = ergon_engine::load(&andrews).expect("model");
+                let compiled = ergon_engine::compile(loaded.model, Backend::Jit).expect("compile");
+                let run = compiled.run(&RunOptions::default()).expect("run");
+                assert!(run.failure.is_none());
+                black_box(run)
+            })
+        },
+    );
+    for (name, label) in [
+        (
+            "cartesian_double_pendulum.erg",
+            "rhs double pendulum, Cartesian (M, f, G, gamma, augmented solve)",
+        ),
+        (
+            "double_pendulum.erg",
+            "rhs double pendulum, angles (M, f, solve)",
+        ),
+    ] {
+        let loaded = ergon_engine::load(&model_text(name)).expect("model");
+        let compiled = ergon_engine::compile(loaded.model, Backend::Jit).expect("compile");
+        let (values, ..) = compiled.prepare(&RunOptions::default()).expect("values");
+        let mut sys = compiled.system(&values.params);
+        // Two moving states, alternated (the system skips a repeated evaluation); off the
+        // constraint manifold for the Cartesian model, which costs the same.
+        let mut y = values.y0();
+        let mut y2 = y.clone();
+        let half = y.len() / 2;
+        for v in y[half..].iter_mut() {
+            *v += 0.3;
+        }
+        for v in y2[half..].iter_mut() {
+            *v -= 0.2;
+        }
+        let mut dy = vec![0.0; y.len()];
+        sys.update_modes(0.0, &y).unwrap();
+        let mut flip = false;
+        group.bench_function(label, |b| {
+            b.iter(|| {
+                flip = !flip;
+                let y = if flip { &y } else { &y2 };
+                sys.rhs(0.0, black_box(y), &mut dy).unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, derive_and_compile, rhs, simulate, constrained);
 criterion_main!(benches);
