@@ -40,9 +40,20 @@ impl Derived {
     pub fn compile(
         self,
         model: &mut Model,
+        mass: &[Vec<ExprId>],
         backend: Backend,
     ) -> Result<ConstraintCode, EngineError> {
         let eq = &self.equations;
+        let zero = model.pool.zero();
+        let diagonal = mass
+            .iter()
+            .enumerate()
+            .all(|(i, row)| row.iter().enumerate().all(|(j, &e)| i == j || e == zero));
+        let pattern = eq
+            .jacobian
+            .iter()
+            .map(|row| (0..row.len()).filter(|&i| row[i] != zero).collect())
+            .collect();
         let mut roots = eq.residuals.clone();
         roots.extend(eq.jacobian.iter().flatten().copied());
         roots.extend_from_slice(&eq.velocity);
@@ -72,6 +83,8 @@ impl Derived {
             .collect();
         Ok(ConstraintCode {
             n,
+            diagonal,
+            pattern,
             names: model.constraints.iter().map(|c| c.name.clone()).collect(),
             program,
             jit,
@@ -84,6 +97,10 @@ impl Derived {
 /// The compiled constraint program of a model, shared by its systems.
 pub(crate) struct ConstraintCode {
     n: usize,
+    /// `M` is diagonal by its symbolic form.
+    diagonal: bool,
+    /// The columns of each row of `G` that are not zero by its symbolic form.
+    pattern: Vec<Vec<usize>>,
     /// The constraints' names.
     pub names: Vec<String>,
     program: Program,
@@ -110,7 +127,7 @@ impl ConstraintCode {
             eval,
             inputs,
             outputs: vec![0.0; 2 * m + m * n],
-            kkt: Kkt::new(n, m),
+            kkt: Kkt::with_structure(n, m, self.diagonal, self.pattern.clone()),
             proj: Kkt::new(n, m),
             lambda: vec![0.0; m],
             residuals: Default::default(),

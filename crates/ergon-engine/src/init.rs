@@ -78,9 +78,10 @@ impl InitCode {
                     }
                 })
                 .collect();
+            // A multiplier is known with the accelerations, from the same equations.
             let uses_accel = residuals
                 .iter()
-                .any(|&r| qdd.iter().any(|&a| pool.depends_on(r, a)));
+                .any(|&r| qdd.iter().chain(&lambdas).any(|&a| pool.depends_on(r, a)));
             if uses_accel {
                 let n = qdd.len();
                 for i in 0..n {

@@ -33,6 +33,12 @@ pub(crate) enum KktError {
 pub(crate) struct Kkt {
     n: usize,
     m: usize,
+    /// `M` is diagonal by its symbolic form (a Cartesian model of point masses): then
+    /// `S = G·D⁻¹·Gᵀ` needs no factorization of `M`.
+    diagonal: bool,
+    /// The columns of each row of `G` that are not zero by its symbolic form.
+    pattern: Vec<Vec<usize>>,
+    inv_d: Vec<f64>,
     l: Vec<f64>,
     y: Vec<f64>,
     s: Vec<f64>,
@@ -43,10 +49,24 @@ pub(crate) struct Kkt {
 
 impl Kkt {
     pub(crate) fn new(n: usize, m: usize) -> Self {
+        Self::with_structure(n, m, false, vec![(0..n).collect(); m])
+    }
+
+    /// A work space that exploits a diagonal `M` and the zeros of `G` (`pattern`: the
+    /// columns of each row that may be nonzero).
+    pub(crate) fn with_structure(
+        n: usize,
+        m: usize,
+        diagonal: bool,
+        pattern: Vec<Vec<usize>>,
+    ) -> Self {
         let big = n + m;
         Kkt {
             n,
             m,
+            diagonal,
+            pattern,
+            inv_d: vec![0.0; n],
             l: vec![0.0; n * n],
             y: vec![0.0; n * m],
             s: vec![0.0; m * m],
@@ -68,9 +88,12 @@ impl Kkt {
         lambda: &mut [f64],
     ) -> Result<(), KktError> {
         let (n, m) = (self.n, self.m);
+        // A NaN or an infinity fails a pivot test or reaches the solution, which is checked.
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(finite(m_upper) && finite(f) && finite(g) && finite(gamma)) {
-            return Err(KktError::Singular);
+        if self.diagonal {
+            if let Some(r) = self.solve_diagonal(m_upper, f, g, gamma, qdd, lambda) {
+                return r;
+            }
         }
         unpack(n, m_upper, &mut self.l);
         if cholesky(n, &mut self.l) {
@@ -122,6 +145,73 @@ impl Kkt {
             };
         }
         self.solve_lu(m_upper, f, g, gamma, qdd, lambda)
+    }
+
+    /// The Schur complement with a diagonal `M = D` and the zeros of `G` skipped; `None`
+    /// when `D` is not positive (the general paths decide).
+    fn solve_diagonal(
+        &mut self,
+        m_upper: &[f64],
+        f: &[f64],
+        g: &[f64],
+        gamma: &[f64],
+        qdd: &mut [f64],
+        lambda: &mut [f64],
+    ) -> Option<Result<(), KktError>> {
+        let (n, m) = (self.n, self.m);
+        // The diagonal of the packed upper triangle: entry (i, i) is at i·n − i(i−1)/2.
+        let mut k = 0;
+        let scale = (0..n)
+            .map(|i| {
+                let d = m_upper[k];
+                k += n - i;
+                d
+            })
+            .fold(0.0f64, |a, d| a.max(d.abs()));
+        let mut k = 0;
+        for i in 0..n {
+            let d = m_upper[k];
+            if !(d > PIVOT_TOL * scale) {
+                return None;
+            }
+            self.inv_d[i] = 1.0 / d;
+            k += n - i;
+        }
+        for a in 0..m {
+            let pa = &self.pattern[a];
+            for b in 0..=a {
+                let mut acc = 0.0;
+                // Both rows' patterns: the shorter loop over `a`'s, reading `b`'s entries.
+                for &i in pa {
+                    acc += g[a * n + i] * g[b * n + i] * self.inv_d[i];
+                }
+                self.s[a * m + b] = acc;
+                self.s[b * m + a] = acc;
+            }
+            let mut acc = -gamma[a];
+            for &i in pa {
+                acc += g[a * n + i] * f[i] * self.inv_d[i];
+            }
+            lambda[a] = acc;
+        }
+        if !cholesky(m, &mut self.s) {
+            return Some(Err(KktError::RankLoss));
+        }
+        forward(m, &self.s, lambda);
+        backward(m, &self.s, lambda);
+        qdd.copy_from_slice(f);
+        for (a, pa) in self.pattern.iter().enumerate() {
+            for &i in pa {
+                qdd[i] -= g[a * n + i] * lambda[a];
+            }
+        }
+        let mut ok = true;
+        for i in 0..n {
+            qdd[i] *= self.inv_d[i];
+            ok &= qdd[i].is_finite();
+        }
+        ok &= lambda.iter().all(|x| x.is_finite());
+        Some(if ok { Ok(()) } else { Err(KktError::Singular) })
     }
 
     /// The augmented matrix by LU with partial pivoting (`M` not positive definite).
@@ -306,6 +396,9 @@ pub(crate) fn dependent_rows(m: usize, n: usize, g: &[f64]) -> Vec<usize> {
     if m == 0 {
         return Vec::new();
     }
+    if !g.iter().all(|v| v.is_finite()) {
+        return (0..m).collect();
+    }
     // G·Gᵀ is m × m, symmetric: its eigenvector of the smallest eigenvalue is that vector.
     let mut ggt = nalgebra::DMatrix::<f64>::zeros(m, m);
     for a in 0..m {
@@ -313,7 +406,9 @@ pub(crate) fn dependent_rows(m: usize, n: usize, g: &[f64]) -> Vec<usize> {
             ggt[(a, b)] = (0..n).map(|i| g[a * n + i] * g[b * n + i]).sum();
         }
     }
-    let eig = nalgebra::SymmetricEigen::new(ggt);
+    let Some(eig) = nalgebra::SymmetricEigen::try_new(ggt, f64::EPSILON, 1000) else {
+        return (0..m).collect();
+    };
     let k = (0..m)
         .min_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]))
         .unwrap_or(0);
@@ -352,6 +447,25 @@ mod tests {
             }
             let c: f64 = (0..n).map(|j| g[j] * qdd[j]).sum::<f64>() - gamma[0];
             assert!(c.abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_diagonal_path_equals_the_general_one() {
+        let (n, m) = (4, 2);
+        let upper = [2.0, 0.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.5, 0.0, 1.5];
+        let g = [0.3, -0.7, 0.0, 0.0, -0.3, 0.2, 0.4, 0.9];
+        let (f, gamma) = ([1.0, -2.0, 0.5, 3.0], [0.25, -1.0]);
+        let pattern = vec![vec![0, 1], vec![0, 1, 2, 3]];
+        let mut diag = Kkt::with_structure(n, m, true, pattern);
+        let mut full = Kkt::new(n, m);
+        let (mut q1, mut l1, mut q2, mut l2) = ([0.0; 4], [0.0; 2], [0.0; 4], [0.0; 2]);
+        diag.solve(&upper, &f, &g, &gamma, &mut q1, &mut l1)
+            .unwrap();
+        full.solve(&upper, &f, &g, &gamma, &mut q2, &mut l2)
+            .unwrap();
+        for (a, b) in q1.iter().chain(&l1).zip(q2.iter().chain(&l2)) {
+            assert!((a - b).abs() < 1e-14, "{a} {b}");
         }
     }
 

@@ -86,7 +86,14 @@ impl Compiled {
         // A constrained system moves on its manifold: its small motions are those of A
         // restricted to the tangent space (an orthonormal basis Z of the null space of
         // [∂g/∂y; ∂ġ/∂y]), Zᵀ·A·Z; the 2m directions off it only drift (zero eigenvalues).
-        let tangent = sys.tangent_rows().map(|rows| tangent_basis(&rows, dim));
+        let tangent = match sys.tangent_rows() {
+            Some(rows) => Some(tangent_basis(&rows, dim).ok_or_else(|| {
+                EngineError::Linearize(format!(
+                    "at t = {t}: the tangent space of the constraints could not be computed"
+                ))
+            })?),
+            None => None,
+        };
         let mut dy = vec![0.0; dim];
         sys.rhs(t, &y, &mut dy).map_err(fail)?;
         let mass = sys.mass_upper(t, &y);
@@ -277,16 +284,21 @@ fn eigenvalues(a: &[Vec<f64>]) -> Option<Vec<(f64, f64)>> {
 /// An orthonormal basis (columns of the returned `dim × k` matrix) of the null space of the
 /// row-major `rows` (`r × dim`): the eigenvectors of `rowsᵀ·rows` whose eigenvalues vanish
 /// (below 1e-10 of the largest).
-fn tangent_basis(rows: &[f64], dim: usize) -> DMatrix<f64> {
+fn tangent_basis(rows: &[f64], dim: usize) -> Option<DMatrix<f64>> {
     let r = rows.len() / dim.max(1);
+    if !rows.iter().all(|v| v.is_finite()) {
+        return None;
+    }
     let c = DMatrix::from_row_slice(r, dim, rows);
     let ctc = c.transpose() * &c;
-    let eig = nalgebra::SymmetricEigen::new(ctc);
+    let eig = nalgebra::SymmetricEigen::try_new(ctc, f64::EPSILON, 1000)?;
     let big = eig.eigenvalues.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let keep: Vec<usize> = (0..dim)
         .filter(|&i| eig.eigenvalues[i].abs() <= 1e-10 * big.max(1e-300))
         .collect();
-    DMatrix::from_fn(dim, keep.len(), |i, j| eig.eigenvectors[(i, keep[j])])
+    Some(DMatrix::from_fn(dim, keep.len(), |i, j| {
+        eig.eigenvectors[(i, keep[j])]
+    }))
 }
 
 /// `Zᵀ·A·Z` for the orthonormal columns `Z`.

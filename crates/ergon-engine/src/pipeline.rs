@@ -474,7 +474,7 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         }),
     };
     let constraint_code = cons
-        .map(|c| c.compile(&mut model, backend))
+        .map(|c| c.compile(&mut model, &equations.mass, backend))
         .transpose()?
         .map(Arc::new);
     Ok(Compiled {

@@ -15,6 +15,8 @@ fn seeds() -> Vec<String> {
         "double_pendulum.erg",
         "sawtooth.erg",
         "spring_pendulum.erg",
+        "cartesian_pendulum.erg",
+        "slider_crank.erg",
     ] {
         out.push(std::fs::read_to_string(dir.join(name)).unwrap());
     }

@@ -177,8 +177,8 @@ pub enum FamilyKind {
 /// its Lagrange multiplier: the equations of motion are `M·q'' + Gᵀ·λ = f`, `G = ∂g/∂q`.
 #[derive(Clone, Debug)]
 pub struct Constraint {
-    /// The constraint's name as the user writes it (`rod`, `c[2]`, `tip[1]`; an unnamed
-    /// one is numbered in file order: `1`, `2`).
+    /// The constraint's name as the user writes it (`rod`, `c[2]`, `tip[1]`; the unnamed
+    /// ones are numbered among themselves in file order: `1`, `2`).
     pub name: String,
     /// `g = LHS - RHS`, an expression in the coordinates, parameters and `t` (never in a
     /// velocity, an acceleration or a state).

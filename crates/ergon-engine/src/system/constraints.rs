@@ -106,8 +106,28 @@ impl MechSystem {
             }
             Err(e) => {
                 self.check_finite()?;
+                let c = self.constraints.as_ref().expect("checked above");
+                let (g, gamma) = (
+                    &self.outputs[nm + n..nm + n + m * n],
+                    &self.outputs[nm + n + m * n..nm + n + m * n + m],
+                );
+                if let Some(k) = g.iter().position(|v| !v.is_finite()) {
+                    return Err(SystemError::new(format!(
+                        "the constraint Jacobian entry G[{}, {}] is {}",
+                        c.names[k / n],
+                        self.names[k % n],
+                        g[k]
+                    )));
+                }
+                if let Some(k) = gamma.iter().position(|v| !v.is_finite()) {
+                    return Err(SystemError::new(format!(
+                        "the velocity terms gamma of the constraint `{}` are {}",
+                        c.names[k], gamma[k]
+                    )));
+                }
+                let g = g.to_vec();
                 let c = self.constraints.as_mut().expect("checked above");
-                c.outputs[m..m + m * n].copy_from_slice(g);
+                c.outputs[m..m + m * n].copy_from_slice(&g);
                 Err(SystemError::mass_matrix(match e {
                     KktError::RankLoss => c.rank_message(n),
                     KktError::Singular => "the augmented matrix [M G'; G 0] is singular: the mass matrix is singular on the motions the constraints allow (a coordinate without inertia that no constraint fixes)".to_string(),
@@ -366,6 +386,9 @@ impl MechSystem {
         let m = c.m;
         c.eval_at(t, y, n);
         let mut rows = c.outputs[m..m + m * n].to_vec();
+        if !rows.iter().all(|v| v.is_finite()) {
+            return None;
+        }
         for r in rows.chunks_mut(n.max(1)) {
             let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
             if norm > 0.0 {
@@ -377,7 +400,7 @@ impl MechSystem {
                 .map(|i| rows[a * n + i] * rows[b * n + i])
                 .sum::<f64>()
         });
-        let eig = nalgebra::SymmetricEigen::new(gram);
+        let eig = nalgebra::SymmetricEigen::try_new(gram, f64::EPSILON, 1000)?;
         let smallest = eig.eigenvalues.iter().fold(f64::INFINITY, |a, v| a.min(*v));
         if !(smallest < 1e-3) {
             return None;

@@ -15,7 +15,7 @@ use crate::value::Val;
 use crate::{Constraint, FamilyKind, Model, Unknown};
 
 impl Elaborator<'_> {
-    /// One `constraint` statement; `number` counts the statements from 1 (the name of an
+    /// One `constraint` statement; `number` counts the unnamed ones from 1 (the name of an
     /// unnamed one).
     pub(super) fn constraint_stmt(&mut self, c: &ConstraintStmt, span: Span, number: usize) {
         let (base, name_span, ranges) = match &c.head {

@@ -261,7 +261,8 @@ impl Elaborator<'_> {
                 }
                 StmtKind::Init(init) => init_stmts.push((init, stmt.span)),
                 StmtKind::Constraint(c) => {
-                    constraint_count += 1;
+                    // Unnamed constraints are numbered among themselves.
+                    constraint_count += usize::from(c.head.is_none());
                     self.constraint_stmt(c, stmt.span, constraint_count)
                 }
                 StmtKind::When(w) => self.when_stmt(w, stmt.span, &mut events),
