@@ -13,6 +13,9 @@
 //! augmented matrix, which is regular whenever `M` is positive definite on the null space of
 //! `G`. Everything works in preallocated buffers: a solve allocates nothing.
 
+// Dense kernels over row-major buffers read most clearly with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 /// A pivot of a Cholesky factorization below this fraction of the largest diagonal entry
 /// is taken as zero (the matrix as singular).
 const PIVOT_TOL: f64 = 1e-12;
@@ -171,7 +174,7 @@ impl Kkt {
         let mut k = 0;
         for i in 0..n {
             let d = m_upper[k];
-            if !(d > PIVOT_TOL * scale) {
+            if d.is_nan() || d <= PIVOT_TOL * scale {
                 return None;
             }
             self.inv_d[i] = 1.0 / d;
@@ -310,7 +313,7 @@ fn cholesky(n: usize, a: &mut [f64]) -> bool {
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if !(d > PIVOT_TOL * scale) {
+        if d.is_nan() || d <= PIVOT_TOL * scale {
             return false;
         }
         let d = d.sqrt();
@@ -359,7 +362,7 @@ fn lu_solve(n: usize, a: &mut [f64], b: &mut [f64]) -> bool {
         let p = (k..n)
             .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
             .unwrap_or(k);
-        if !(a[p * n + k].abs() > LU_TOL * scale) {
+        if a[p * n + k].is_nan() || a[p * n + k].abs() <= LU_TOL * scale {
             return false;
         }
         if p != k {
@@ -417,6 +420,46 @@ pub(crate) fn dependent_rows(m: usize, n: usize, g: &[f64]) -> Vec<usize> {
     (0..m)
         .filter(|&i| v[i].abs() > 1e-3 * big.max(1e-300))
         .collect()
+}
+
+/// `[M Gᵀ; G 0]⁻¹·B` for the row-major `(n + m) × cols` matrix `B`, first `n` rows only
+/// (the derivatives of `q''`), by nalgebra's LU: the exact Jacobian of a constrained system.
+pub(crate) fn solve_augmented_columns(
+    n: usize,
+    m: usize,
+    m_upper: &[f64],
+    g: &[f64],
+    b: &[f64],
+    cols: usize,
+) -> Result<Vec<f64>, String> {
+    let big = n + m;
+    let mut a = nalgebra::DMatrix::<f64>::zeros(big, big);
+    let mut k = 0;
+    for i in 0..n {
+        for j in i..n {
+            a[(i, j)] = m_upper[k];
+            a[(j, i)] = m_upper[k];
+            k += 1;
+        }
+    }
+    for r in 0..m {
+        for i in 0..n {
+            a[(n + r, i)] = g[r * n + i];
+            a[(i, n + r)] = g[r * n + i];
+        }
+    }
+    let rhs = nalgebra::DMatrix::from_row_slice(big, cols, b);
+    let x = a
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| "the augmented matrix [M G'; G 0] is singular".to_string())?;
+    let mut out = vec![0.0; n * cols];
+    for i in 0..n {
+        for j in 0..cols {
+            out[i * cols + j] = x[(i, j)];
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -486,44 +529,4 @@ mod tests {
         assert_eq!(e, Err(KktError::RankLoss));
         assert_eq!(dependent_rows(m, n, &g), vec![0, 2]);
     }
-}
-
-/// `[M Gᵀ; G 0]⁻¹·B` for the row-major `(n + m) × cols` matrix `B`, first `n` rows only
-/// (the derivatives of `q''`), by nalgebra's LU: the exact Jacobian of a constrained system.
-pub(crate) fn solve_augmented_columns(
-    n: usize,
-    m: usize,
-    m_upper: &[f64],
-    g: &[f64],
-    b: &[f64],
-    cols: usize,
-) -> Result<Vec<f64>, String> {
-    let big = n + m;
-    let mut a = nalgebra::DMatrix::<f64>::zeros(big, big);
-    let mut k = 0;
-    for i in 0..n {
-        for j in i..n {
-            a[(i, j)] = m_upper[k];
-            a[(j, i)] = m_upper[k];
-            k += 1;
-        }
-    }
-    for r in 0..m {
-        for i in 0..n {
-            a[(n + r, i)] = g[r * n + i];
-            a[(i, n + r)] = g[r * n + i];
-        }
-    }
-    let rhs = nalgebra::DMatrix::from_row_slice(big, cols, b);
-    let x = a
-        .lu()
-        .solve(&rhs)
-        .ok_or_else(|| "the augmented matrix [M G'; G 0] is singular".to_string())?;
-    let mut out = vec![0.0; n * cols];
-    for i in 0..n {
-        for j in 0..cols {
-            out[i * cols + j] = x[(i, j)];
-        }
-    }
-    Ok(out)
 }

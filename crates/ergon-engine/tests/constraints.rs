@@ -113,7 +113,9 @@ fn conservative_constrained_models_keep_their_energy() {
     }
 }
 
-/// The IVP test set's `solut` at t = 0.03 (PSIDE, rtol = atol = 1e-14): q, then λ.
+/// The IVP test set's `solut` at t = 0.03 (PSIDE, rtol = atol = 1e-14): q, then λ, as the
+/// test set prints them.
+#[allow(clippy::excessive_precision)]
 const ANDREWS_Q: [f64; 7] = [
     0.1581077119629904e+2,
     -0.1575637105984298e+2,
@@ -123,6 +125,7 @@ const ANDREWS_Q: [f64; 7] = [
     0.5347301163226948e+0,
     0.1048080741042263e+1,
 ];
+#[allow(clippy::excessive_precision)]
 const ANDREWS_LAMBDA: [f64; 6] = [
     0.1991753333731910e+3,
     -0.2975531228015052e+2,

@@ -470,7 +470,7 @@ pub enum StmtKind {
     Sweep(SweepStmt),
     /// `constraint rod: x^2 + y^2 = l^2`: a holonomic constraint (Lagrange's equations of
     /// the first kind).
-    Constraint(ConstraintStmt),
+    Constraint(Box<ConstraintStmt>),
 }
 
 /// `constraint NAME: LHS = RHS`, `constraint c[i in 1..n]: LHS = RHS` or an unnamed

@@ -8,7 +8,7 @@ fn constraint_of(src: &str) -> ConstraintStmt {
     assert!(diags.is_empty(), "{diags:?}");
     match &module.stmts[..] {
         [s] => match &s.kind {
-            StmtKind::Constraint(c) => c.clone(),
+            StmtKind::Constraint(c) => (**c).clone(),
             other => panic!("not a constraint: {other:?}"),
         },
         other => panic!("{} statements", other.len()),

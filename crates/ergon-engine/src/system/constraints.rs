@@ -402,7 +402,7 @@ impl MechSystem {
         });
         let eig = nalgebra::SymmetricEigen::try_new(gram, f64::EPSILON, 1000)?;
         let smallest = eig.eigenvalues.iter().fold(f64::INFINITY, |a, v| a.min(*v));
-        if !(smallest < 1e-3) {
+        if smallest.is_nan() || smallest >= 1e-3 {
             return None;
         }
         let mut msg = c.rank_message(n);

@@ -67,6 +67,10 @@ impl Parser<'_> {
         }
         self.advance();
         let rhs = self.expr()?;
-        Ok(StmtKind::Constraint(ConstraintStmt { head, lhs, rhs }))
+        Ok(StmtKind::Constraint(Box::new(ConstraintStmt {
+            head,
+            lhs,
+            rhs,
+        })))
     }
 }
