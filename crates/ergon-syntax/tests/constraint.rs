@@ -38,7 +38,7 @@ fn named_unnamed_and_family_constraints() {
     assert_eq!(head.ranges[0].var.as_ref().unwrap().name, "i");
 
     let c = constraint_of("constraint pin: [r*cos(th), r*sin(th)] = [s, 0]\n");
-    assert_eq!(c.lhs.sexpr(), "[(* r (cos th)) (* r (sin th))]");
+    assert_eq!(c.lhs.sexpr(), "(vec (* r (cos th)) (* r (sin th)))");
 }
 
 #[test]

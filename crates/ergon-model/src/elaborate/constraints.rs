@@ -190,6 +190,22 @@ impl Elaborator<'_> {
         Some(self.constraints[i].multiplier)
     }
 
+    /// A use of `lambda_NAME` before the constraint `NAME` is elaborated (in a definition,
+    /// or in a statement above it): reported as a multiplier used outside the outputs.
+    pub(super) fn multiplier_used_early(&mut self, name: &str, span: Span) -> bool {
+        if !self.multiplier_names.contains(name) {
+            return false;
+        }
+        let constraint = name.strip_prefix("lambda_").unwrap_or(name).to_string();
+        self.error(
+            span,
+            format!("`{name}` is the multiplier of the constraint `{constraint}`: it may be used only in the output list"),
+            "a multiplier",
+        )
+        .help = Some("a multiplier is known only once the accelerations are solved for, together with it".into());
+        true
+    }
+
     /// A constraint must be an equation in the coordinates and time only, and involve one.
     fn check_holonomic(&mut self, g: ExprId, span: Span) -> bool {
         // Inputs are symbols here: what they stand for counts too.

@@ -146,6 +146,9 @@ struct Elaborator<'a> {
     constraints: Vec<crate::Constraint>,
     /// The initial values `init keep` lists.
     keep: Vec<(crate::Unknown, Span)>,
+    /// The multipliers' names of the named constraints, known before the constraints are
+    /// elaborated (so that an early use is told what the name is).
+    multiplier_names: HashSet<String>,
 }
 
 /// Elaborate a parsed module. Returns the model and its warnings, or every error found (with
@@ -195,6 +198,7 @@ pub fn elaborate_with(
         expansion: 0,
         constraints: Vec::new(),
         keep: Vec::new(),
+        multiplier_names: HashSet::new(),
     };
     el.scope
         .insert("t".into(), (Binding::Time, Span::default()));
@@ -507,6 +511,7 @@ impl Model {
             expansion: 0,
             constraints: self.constraints.clone(),
             keep: Vec::new(),
+            multiplier_names: HashSet::new(),
         };
         let result = el.expr(&expr, Ctx::Output);
         self.pool = std::mem::take(&mut el.pool);

@@ -50,6 +50,9 @@ impl Elaborator<'_> {
                 .push(label(def, format!("defined later, on line {line}")));
                 return None;
             }
+            if self.multiplier_used_early(name, span) {
+                return None;
+            }
             let candidates: Vec<String> = self.scope.keys().cloned().collect();
             let hint = suggest(name, candidates.iter().map(|s| s.as_str())).map(|s| s.to_string());
             let d = self.error(span, format!("unknown name `{name}`"), "not defined");

@@ -155,6 +155,12 @@ impl Elaborator<'_> {
                         .entry(head.name.name.clone())
                         .or_insert(head.name.span);
                 }
+                StmtKind::Constraint(c) => {
+                    if let Some(h) = &c.head {
+                        self.multiplier_names
+                            .insert(Model::multiplier_name(&h.name.name));
+                    }
+                }
                 _ => {}
             }
         }
