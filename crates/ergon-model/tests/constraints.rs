@@ -86,7 +86,9 @@ fn constraint_errors() {
         ("init keep x", "`init keep` in a model without constraints"),
         ("constraint c: x = y\ninit keep x''", "is an acceleration"),
     ] {
-        let err = try_model(&format!("{base}{line}\n")).expect_err(line);
+        let Err(err) = try_model(&format!("{base}{line}\n")) else {
+            panic!("{line}: no error");
+        };
         assert!(err.contains(message), "{line}:\n{err}");
     }
 }
