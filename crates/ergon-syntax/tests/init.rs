@@ -58,7 +58,7 @@ fn errors_of_the_init_statement() {
         |src: &str| -> Vec<String> { parse(src).1.into_iter().map(|d| d.message).collect() };
     assert_eq!(
         messages("init x\n"),
-        ["expected `steady` or `solve` after `init`"]
+        ["expected `steady`, `solve` or `keep` after `init`"]
     );
     assert_eq!(
         messages("init steady x : x = 1\n"),
