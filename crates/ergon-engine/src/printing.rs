@@ -135,7 +135,7 @@ pub fn equations_text(c: &mut Compiled) -> String {
             s,
             "  {}: {} = {}",
             names[i],
-            lhs_m.join(" + "),
+            join_terms(&lhs_m, cons.is_some()),
             pool.display_named(eq.rhs[i], shared)
         );
     }
@@ -193,7 +193,7 @@ pub fn equations_latex(c: &mut Compiled) -> String {
         let _ = writeln!(
             s,
             "  {} &= {}{sep}",
-            lhs.join(" + "),
+            join_terms(&lhs, cons.is_some()),
             pool.latex_named(eq.rhs[i], names, false)
         );
     }
@@ -309,7 +309,7 @@ fn constraint_equations_text(c: &Compiled, k: &ergon_mech::ConstraintEquations, 
             s,
             "  {}: {} = {}",
             con.name,
-            terms.join(" + "),
+            join_terms(&terms, true),
             pool.display(*gamma)
         );
     }
@@ -361,6 +361,34 @@ fn constraint_equations_latex(c: &Compiled, k: &ergon_mech::ConstraintEquations,
             })
             .collect();
         let sep = if r + 1 < m { " \\\\" } else { "" };
-        let _ = writeln!(s, "  {} &= {}{sep}", terms.join(" + "), pool.latex(*gamma));
+        let _ = writeln!(
+            s,
+            "  {} &= {}{sep}",
+            join_terms(&terms, true),
+            pool.latex(*gamma)
+        );
     }
+}
+
+/// Terms joined by ` + `, or, with `signs`, a negative term by ` - ` (the constrained
+/// equations' form; the others keep theirs).
+fn join_terms(terms: &[String], signs: bool) -> String {
+    if !signs {
+        return terms.join(" + ");
+    }
+    let mut out = String::new();
+    for (k, t) in terms.iter().enumerate() {
+        match (k, t.strip_prefix('-')) {
+            (0, _) => out.push_str(t),
+            (_, Some(rest)) => {
+                out.push_str(" - ");
+                out.push_str(rest.trim_start());
+            }
+            (_, None) => {
+                out.push_str(" + ");
+                out.push_str(t);
+            }
+        }
+    }
+    out
 }
