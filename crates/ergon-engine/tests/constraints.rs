@@ -168,6 +168,52 @@ fn andrews_squeezer_reaches_the_test_set_values() {
     }
 }
 
+/// The same state from `bench/reference/andrews.py`: the test set's own equations (its M,
+/// ff, gp, g), SymPy's gamma, numpy's augmented solve, SciPy's DOP853 at rtol = atol = 1e-13.
+/// It differs from the test set's values exactly as Ergon does (q3 by -2.72e-10, lambda1 by
+/// +7.4e-8 of the largest multiplier): that is the published values' own accuracy.
+const ANDREWS_SCIPY_Q: [f64; 7] = [
+    15.810771195154693,
+    -15.756371058413087,
+    0.04082224011961688,
+    -0.5347301163421295,
+    0.5244099658799521,
+    0.5347301163421292,
+    1.0480807410419395,
+];
+const ANDREWS_SCIPY_LAMBDA: [f64; 6] = [
+    199.17534810450744,
+    -29.755309975034827,
+    23.066543611619213,
+    31.452725275770423,
+    22.64249478638945,
+    11.617392352599339,
+];
+
+#[test]
+fn andrews_squeezer_matches_an_independent_scipy_solution() {
+    let run = run("andrews.erg", &tight());
+    let last = run.rows.last().unwrap();
+    for (i, want) in ANDREWS_SCIPY_Q.iter().enumerate() {
+        let rel = (last[1 + i] - want).abs() / want.abs();
+        assert!(
+            rel < 1e-11,
+            "{}: {} against {want} ({rel:.1e})",
+            run.columns[1 + i],
+            last[1 + i]
+        );
+    }
+    for (i, want) in ANDREWS_SCIPY_LAMBDA.iter().enumerate() {
+        let rel = (last[8 + i] - want).abs() / ANDREWS_SCIPY_LAMBDA[0];
+        assert!(
+            rel < 1e-10,
+            "{}: {} against {want} ({rel:.1e})",
+            run.columns[8 + i],
+            last[8 + i]
+        );
+    }
+}
+
 fn run_model_default(model: &str) -> Run {
     run(model, &RunOptions::default())
 }
