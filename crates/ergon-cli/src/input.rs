@@ -62,7 +62,7 @@ impl Input {
             None => report_error(&e.to_string()),
         }
         match e {
-            EngineError::Init { .. } => Exit::FAILED,
+            EngineError::Init { .. } | EngineError::Consistency { .. } => Exit::FAILED,
             _ => Exit::INVALID,
         }
     }

@@ -226,6 +226,12 @@ fn print_stats(run: &Run) {
         ));
     }
     eprintln!("{line}");
+    if let Some(r) = &run.constraint_residuals {
+        eprintln!(
+            "constraints: max |g| = {:.1e}, max |g'| = {:.1e} (steps left up to {:.1e} and {:.1e} before their projection)",
+            r.position, r.velocity, r.position_drift, r.velocity_drift
+        );
+    }
 }
 
 /// `--plot`: the outputs against time; a run that ended early (`mark`) says so in its title

@@ -3,6 +3,7 @@
 //! matrices are expanded here to scalars (`families`, `builtins`, [`crate::value`]).
 
 mod builtins;
+mod constraints;
 mod events;
 mod expr;
 mod families;
@@ -74,6 +75,8 @@ enum Binding {
     Input(usize),
     /// A first-order state.
     State(usize),
+    /// The Lagrange multiplier of constraint `i` (outputs only).
+    Multiplier(usize),
 }
 
 /// A family during elaboration.
@@ -142,6 +145,13 @@ struct Elaborator<'a> {
     opts: ElabOptions,
     /// Loop iterations and family elements so far (see `ranges::spend`).
     expansion: u64,
+    /// The constraints, one per scalar equation.
+    constraints: Vec<crate::Constraint>,
+    /// The initial values `init keep` lists.
+    keep: Vec<(crate::Unknown, Span)>,
+    /// The multipliers' names of the named constraints, known before the constraints are
+    /// elaborated (so that an early use is told what the name is).
+    multiplier_names: HashSet<String>,
 }
 
 /// Elaborate a parsed module. Returns the model and its warnings, or every error found (with
@@ -189,6 +199,9 @@ pub fn elaborate_with(
         inputs: Vec::new(),
         opts: opts.clone(),
         expansion: 0,
+        constraints: Vec::new(),
+        keep: Vec::new(),
+        multiplier_names: HashSet::new(),
     };
     el.scope
         .insert("t".into(), (Binding::Time, Span::default()));
@@ -460,6 +473,12 @@ impl Model {
         for (i, s) in self.states.iter().enumerate() {
             scope.insert(s.name.clone(), (Binding::State(i), s.span));
         }
+        for (i, c) in self.constraints.iter().enumerate() {
+            scope.insert(
+                Model::multiplier_name(&c.name),
+                (Binding::Multiplier(i), c.span),
+            );
+        }
         let pairs: Vec<(ExprId, ExprId)> = self
             .coords
             .iter()
@@ -493,6 +512,9 @@ impl Model {
             inputs: self.inputs.clone(),
             opts: ElabOptions::default(),
             expansion: 0,
+            constraints: self.constraints.clone(),
+            keep: Vec::new(),
+            multiplier_names: HashSet::new(),
         };
         let result = el.expr(&expr, Ctx::Output);
         self.pool = std::mem::take(&mut el.pool);

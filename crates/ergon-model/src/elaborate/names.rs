@@ -50,6 +50,9 @@ impl Elaborator<'_> {
                 .push(label(def, format!("defined later, on line {line}")));
                 return None;
             }
+            if self.multiplier_used_early(name, span) {
+                return None;
+            }
             let candidates: Vec<String> = self.scope.keys().cloned().collect();
             let hint = suggest(name, candidates.iter().map(|s| s.as_str())).map(|s| s.to_string());
             let d = self.error(span, format!("unknown name `{name}`"), "not defined");
@@ -76,6 +79,9 @@ impl Elaborator<'_> {
         span: Span,
         ctx: Ctx,
     ) -> Option<ExprId> {
+        if let Binding::Multiplier(i) = binding {
+            return self.multiplier_ref(i, name, primes, span, ctx);
+        }
         if ctx == Ctx::Constant {
             let what = match binding {
                 Binding::Coord(_) => Some("a coordinate"),
@@ -175,6 +181,7 @@ impl Elaborator<'_> {
                 return None;
             }
             Binding::Failed => return None,
+            Binding::Multiplier(_) => unreachable!("handled above"),
         };
         self.time_derivative(base, primes, name, span)
     }
