@@ -148,7 +148,7 @@ fn constraints_are_refused_in_every_language_before_anything_is_written() {
     let c = compile_model("models/cartesian_pendulum.erg");
     for lang in [Lang::C, Lang::Rust, Lang::Python, Lang::Fortran] {
         let err = emit(&c, &options(lang, None)).unwrap_err();
-        assert!(matches!(err, EmitError::UnsupportedModel(_)));
+        assert!(matches!(err, EmitError::UnsupportedModel { .. }));
         assert_eq!(
             err.to_string(),
             "generated programs do not support holonomic constraints (`constraint rod`) yet"
