@@ -3,7 +3,7 @@
 use crate::format::{parse_format, Edit};
 use crate::layout::{
     Action, CardSpec, Column, Condition, Count, FieldSpec, Frame, GroupSpec, Layout, ResponseSpec,
-    Role, MAX_FRAME_CURVES,
+    Role, MAX_FIELD_VALUES, MAX_FRAME_CURVES,
 };
 use crate::LayoutError;
 
@@ -110,6 +110,16 @@ fn parse_targets(s: &str, line: usize) -> Result<Vec<Option<String>>, LayoutErro
             None => out.push(Some(names[0].clone())),
             Some(ix) if ix.contains("..") => {
                 let (a, b) = index_range(&ix, line)?;
+                let total = (b - a)
+                    .checked_add(1)
+                    .and_then(|k| k.checked_mul(names.len()))
+                    .and_then(|k| k.checked_add(out.len()));
+                if total.is_none_or(|k| k > MAX_FIELD_VALUES) {
+                    return Err(err(
+                        line,
+                        format!("`[{ix}]` names more parameters than the limit of {MAX_FIELD_VALUES} for one field"),
+                    ));
+                }
                 for i in a..=b {
                     for n in &names {
                         out.push(Some(format!("{n}[{i}]")));
@@ -159,6 +169,15 @@ fn parse_field_head(s: &str, line: usize) -> Result<(String, Count), LayoutError
                 format!("`{s}`: dimensions are whole numbers, or one count field such as (NFREQ)"),
             )
         })?;
+    let count = dims.iter().try_fold(1usize, |n, &d| {
+        n.checked_mul(d).filter(|&n| n <= MAX_FIELD_VALUES)
+    });
+    if count.is_none() {
+        return Err(err(
+            line,
+            format!("`{s}` holds more values than the limit of {MAX_FIELD_VALUES} for one field"),
+        ));
+    }
     Ok((name.to_string(), Count::Dims(dims)))
 }
 

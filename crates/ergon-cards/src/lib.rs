@@ -37,7 +37,7 @@ pub use error::{CardError, LayoutError, ParamsError};
 pub use format::{parse_format, read_field, Edit, FieldProblem, Format, Value};
 pub use layout::{
     Action, CardSpec, Column, Condition, Count, FieldSpec, Frame, GroupSpec, Layout, ResponseSpec,
-    Role, MAX_FRAME_CURVES,
+    Role, MAX_FIELD_VALUES, MAX_FRAME_CURVES,
 };
 pub use layout_parse::parse_layout;
 pub use params::{parse_params, ParamFile, SIM_SETTINGS};

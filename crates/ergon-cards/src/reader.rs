@@ -3,7 +3,7 @@
 //! line), turned into parameter overrides, case lists and the run's settings.
 
 use crate::format::{read_field, Edit, Value};
-use crate::layout::{Action, CardSpec, Count, FieldSpec, Layout, Role};
+use crate::layout::{Action, CardSpec, Count, FieldSpec, Layout, Role, MAX_FIELD_VALUES};
 use crate::CardError;
 
 /// One value as read: which field element, where, and its value.
@@ -223,6 +223,19 @@ fn read_card(
                     .value(name)
                     .and_then(|v| v.value.number())
                     .unwrap_or(0.0);
+                if v > MAX_FIELD_VALUES as f64 {
+                    let why = format!(
+                        "{name} = {v} asks for more values of `{}` than the limit of {MAX_FIELD_VALUES} for one field",
+                        f.name
+                    );
+                    let mut e = card_error(card, set.number, lines.next + 1, why);
+                    if let Some(fv) = set.value(name) {
+                        e.line = fv.line;
+                        e.columns = Some(fv.columns);
+                        e.field = Some(name.clone());
+                    }
+                    return Err(e);
+                }
                 v.max(0.0) as usize
             }
         };

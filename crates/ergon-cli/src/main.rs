@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use ergon_engine::{Backend, RunOptions};
+use ergon_engine::Backend;
 
 #[derive(Parser)]
 #[command(name = "ergon", version, about = "Simulate dynamic systems from energy statements", long_about = None)]
@@ -123,7 +123,7 @@ struct RunArgs {
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
     /// Worker threads of a card run (default: one per core).
-    #[arg(short = 'j', long = "jobs", value_name = "N", requires = "cards")]
+    #[arg(short = 'j', long = "jobs", value_name = "N", requires = "cards", value_parser = parse_jobs)]
     jobs: Option<usize>,
 }
 
@@ -162,24 +162,36 @@ pub(crate) fn write_stdout(text: &str) -> Result<(), Exit> {
     }
 }
 
+/// `-j N`, refused above the sweep's limit before anything is loaded.
+fn parse_jobs(text: &str) -> Result<usize, String> {
+    let n: usize = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of worker threads"))?;
+    if n > ergon_sweep::MAX_THREADS {
+        return Err(format!(
+            "{n} is more than the limit of {} worker threads",
+            ergon_sweep::MAX_THREADS
+        ));
+    }
+    Ok(n)
+}
+
 fn report_error(message: &str) {
     eprintln!("error: {message}");
 }
 
 fn check(path: &Path) -> Result<(), Exit> {
-    let (input, compiled) = input::compile(path, Backend::Interpreter, &[])?;
-    let m = &compiled.model;
-    compiled
-        .prepare(&RunOptions::default())
-        .map_err(|e| input.engine_error(&e))?;
+    let (input, loaded) = input::load(path, &[])?;
+    let (coords, params) = (loaded.model.coords.len(), loaded.model.params.len());
+    ergon_engine::check(loaded.model).map_err(|e| input.engine_error(&e))?;
     let plural = |n: usize| if n == 1 { "" } else { "s" };
     write_stdout(&format!(
         "{}: ok ({} coordinate{}, {} parameter{})\n",
         path.display(),
-        m.coords.len(),
-        plural(m.coords.len()),
-        m.params.len(),
-        plural(m.params.len()),
+        coords,
+        plural(coords),
+        params,
+        plural(params),
     ))
 }
 

@@ -52,7 +52,7 @@ pub struct SweepArgs {
     #[command(flatten)]
     solver: SolverArgs,
     /// Worker threads (default: one per core).
-    #[arg(short = 'j', long = "jobs", value_name = "N")]
+    #[arg(short = 'j', long = "jobs", value_name = "N", value_parser = crate::parse_jobs)]
     jobs: Option<usize>,
     /// Evaluate with the tape interpreter instead of native code.
     #[arg(long, hide = true)]

@@ -25,8 +25,8 @@ mod system;
 pub use events::Warning;
 pub use linearize::{Linearization, Oscillation};
 pub use pipeline::{
-    compile, lagrangian_system, load, load_module, load_module_with, load_with, Backend, Compiled,
-    EngineError, FailureKind, Loaded, Run, RunFailure, RunOptions,
+    check, compile, lagrangian_system, load, load_module, load_module_with, load_with, Backend,
+    Compiled, EngineError, FailureKind, Loaded, Run, RunFailure, RunOptions,
 };
 pub use printing::{equations_latex, equations_text};
 pub use system::MechSystem;

@@ -175,6 +175,13 @@ pub fn lower_shared(
     };
     let mut outputs = Vec::with_capacity(roots.len());
     for &r in roots {
+        // A DAG deeper than any expression (a long `let` chain) is lowered bottom-up first,
+        // so that the recursion below meets memoized registers within a few hundred levels.
+        for n in pool.deep_nodes(r, |_, _| true) {
+            l.is_dynamic(n);
+            l.has_frozen_abs(n);
+            l.expr(n)?;
+        }
         outputs.push(l.expr(r)?);
     }
     outputs.extend(l.guards.iter().copied());

@@ -319,30 +319,124 @@ fn cheaper(
     }
 }
 
+/// A mechanics error with the span of the statement or coordinate it is about.
+fn mech_error(model: &Model, error: MechError) -> EngineError {
+    let span = match &error {
+        MechError::NoInertia { coord } => model
+            .coords
+            .iter()
+            .find(|c| &c.name == coord)
+            .map(|c| c.span),
+        MechError::AccelerationInEnergy { statement, .. } => match *statement {
+            "dissipation function" => model.energy_span("D"),
+            "power statement" => model.energy_span("P"),
+            _ => model
+                .energy_span("L")
+                .or(model.energy_span("T"))
+                .or(model.energy_span("V")),
+        },
+        MechError::AccelerationInForce { .. } | MechError::ForceCount { .. } => None,
+    };
+    EngineError::Mech { error, span }
+}
+
+/// Check a model as [`compile`] and [`Compiled::prepare`] with default options would, with
+/// every error they would give, but without deriving and compiling the equations when no
+/// `init` statement needs them solved: the mechanics are checked by [`ergon_mech::check`],
+/// in time linear in the model, where the equations hold an `n × n` mass matrix (`ergon
+/// check` of a chain of 100,000 masses). A model with `init` statements is compiled, so
+/// that its initial point is solved as a run would.
+pub fn check(mut model: Model) -> Result<(), EngineError> {
+    if !model.inits.is_empty() {
+        let compiled = compile(model, Backend::Interpreter)?;
+        return compiled.prepare(&RunOptions::default()).map(|_| ());
+    }
+    substitute_inputs(&mut model);
+    let (energies, forces) = (model.energies.clone(), model.forces.clone());
+    let system = lagrangian_system(&mut model, &energies, &forces);
+    ergon_mech::check(&mut model.pool, &system).map_err(|e| mech_error(&model, e))?;
+    let opts = RunOptions::default();
+    let values = model.values(&opts.overrides)?;
+    let sim = model.sim_values(&values.params)?;
+    settings(&model, &opts, &sim).map(|_| ())
+}
+
+/// The method and solver settings of a run of `model` with `opts`, checked.
+fn settings(
+    model: &Model,
+    opts: &RunOptions,
+    sim: &SimValues,
+) -> Result<(Method, Settings), EngineError> {
+    let (name, span) = match &opts.method {
+        Some(m) => (m.clone(), None),
+        None => match &model.sim.method {
+            Some((m, s)) => (m.clone(), Some(*s)),
+            None => ("dopri5".to_string(), None),
+        },
+    };
+    let method = Method::from_name(&name).ok_or(EngineError::UnknownMethod { name, span })?;
+    if let Some(e) = &opts.error {
+        if !["mixed", "rel", "abs"].contains(&e.as_str()) {
+            return Err(ValuesError::BadSetting {
+                message: format!("unknown error measure `{e}`: use mixed, rel or abs"),
+                span: None,
+            }
+            .into());
+        }
+    }
+    if let Some(x) = opts.nmax {
+        if x < 1.0 || x.fract() != 0.0 {
+            return Err(ValuesError::BadSetting {
+                message: format!("`nmax` must be a positive whole number, but it is {x}"),
+                span: None,
+            }
+            .into());
+        }
+    }
+    let rtol = opts.rtol.unwrap_or(sim.rtol);
+    let atol = opts.atol.unwrap_or(sim.atol);
+    for (v, n) in [(rtol, "rtol"), (atol, "atol")] {
+        if v.is_nan() || v <= 0.0 {
+            return Err(ValuesError::BadSetting {
+                message: format!("`{n}` must be positive, but it is {v}"),
+                span: None,
+            }
+            .into());
+        }
+    }
+    let settings = Settings {
+        t0: sim.start,
+        t1: sim.stop,
+        print_interval: sim.print,
+        method,
+        rtol,
+        atol,
+        norm: match opts
+            .error
+            .as_deref()
+            .unwrap_or(if opts.rtol.is_some() || opts.atol.is_some() {
+                "mixed"
+            } else {
+                sim.error.as_str()
+            }) {
+            "rel" => ErrorNorm::Rel,
+            "abs" => ErrorNorm::Abs,
+            _ => ErrorNorm::Mixed,
+        },
+        fixed_step: sim.step,
+        nmax: opts.nmax.or(sim.nmax).map(|x| x as u32),
+        ..Settings::default()
+    };
+    Ok((method, settings))
+}
+
 /// Derive and compile a model.
 pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineError> {
     let symbolic = substitute_inputs(&mut model);
     let (energies, forces) = (model.energies.clone(), model.forces.clone());
     let system = lagrangian_system(&mut model, &energies, &forces);
-    let equations = ergon_mech::derive(&mut model.pool, &system).map_err(|error| {
-        let span = match &error {
-            MechError::NoInertia { coord } => model
-                .coords
-                .iter()
-                .find(|c| &c.name == coord)
-                .map(|c| c.span),
-            MechError::AccelerationInEnergy { statement, .. } => match *statement {
-                "dissipation function" => model.energy_span("D"),
-                "power statement" => model.energy_span("P"),
-                _ => model
-                    .energy_span("L")
-                    .or(model.energy_span("T"))
-                    .or(model.energy_span("V")),
-            },
-            MechError::AccelerationInForce { .. } | MechError::ForceCount { .. } => None,
-        };
-        EngineError::Mech { error, span }
-    })?;
+    let equations =
+        ergon_mech::derive(&mut model.pool, &system).map_err(|e| mech_error(&model, e))?;
     // The same equations by forward differentiation, and the form with the smaller factored
     // program is compiled (see `ergon_mech::Gradients`); `equations` keep its derived form.
     let forward = ergon_mech::derive_with(&mut model.pool, &system, Gradients::Forward).ok();
@@ -625,65 +719,7 @@ impl Compiled {
             self.init
                 .solve(&self.model, &opts.overrides, sim.start, &mut values)?;
         }
-        let (name, span) = match &opts.method {
-            Some(m) => (m.clone(), None),
-            None => match &self.model.sim.method {
-                Some((m, s)) => (m.clone(), Some(*s)),
-                None => ("dopri5".to_string(), None),
-            },
-        };
-        let method = Method::from_name(&name).ok_or(EngineError::UnknownMethod { name, span })?;
-        if let Some(e) = &opts.error {
-            if !["mixed", "rel", "abs"].contains(&e.as_str()) {
-                return Err(ValuesError::BadSetting {
-                    message: format!("unknown error measure `{e}`: use mixed, rel or abs"),
-                    span: None,
-                }
-                .into());
-            }
-        }
-        if let Some(x) = opts.nmax {
-            if x < 1.0 || x.fract() != 0.0 {
-                return Err(ValuesError::BadSetting {
-                    message: format!("`nmax` must be a positive whole number, but it is {x}"),
-                    span: None,
-                }
-                .into());
-            }
-        }
-        let rtol = opts.rtol.unwrap_or(sim.rtol);
-        let atol = opts.atol.unwrap_or(sim.atol);
-        for (v, n) in [(rtol, "rtol"), (atol, "atol")] {
-            if v.is_nan() || v <= 0.0 {
-                return Err(ValuesError::BadSetting {
-                    message: format!("`{n}` must be positive, but it is {v}"),
-                    span: None,
-                }
-                .into());
-            }
-        }
-        let settings = Settings {
-            t0: sim.start,
-            t1: sim.stop,
-            print_interval: sim.print,
-            method,
-            rtol,
-            atol,
-            norm: match opts.error.as_deref().unwrap_or(
-                if opts.rtol.is_some() || opts.atol.is_some() {
-                    "mixed"
-                } else {
-                    sim.error.as_str()
-                },
-            ) {
-                "rel" => ErrorNorm::Rel,
-                "abs" => ErrorNorm::Abs,
-                _ => ErrorNorm::Mixed,
-            },
-            fixed_step: sim.step,
-            nmax: opts.nmax.or(sim.nmax).map(|x| x as u32),
-            ..Settings::default()
-        };
+        let (method, settings) = settings(&self.model, opts, &sim)?;
         Ok((values, sim, method, settings))
     }
 

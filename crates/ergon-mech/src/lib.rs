@@ -13,7 +13,7 @@
 //! derivative of the momenta `p = ∂L/∂q'` with `q''` set to zero, which is one pass over the
 //! DAG per momentum instead of `n` partial derivatives.
 
-use ergon_sym::{ExprId, Pool, TimeDerivative};
+use ergon_sym::{ExprId, FxHashMap, Pool, TimeDerivative};
 
 /// One generalized coordinate: the symbols of its position, velocity and acceleration.
 #[derive(Clone, Debug)]
@@ -156,24 +156,7 @@ pub fn derive_with(
             coords: n,
         });
     }
-    check_no_acceleration(pool, sys, sys.lagrangian, "Lagrangian")?;
-    if let Some(d) = sys.dissipation {
-        check_no_acceleration(pool, sys, d, "dissipation function")?;
-    }
-    if let Some(p) = sys.power {
-        check_no_acceleration(pool, sys, p, "power statement")?;
-    }
-    for (c, f) in sys.coords.iter().zip(&sys.forces) {
-        if let Some(f) = *f {
-            if let Some(a) = acceleration_in(pool, sys, f) {
-                return Err(MechError::AccelerationInForce {
-                    coord: c.name.clone(),
-                    accel: a,
-                });
-            }
-        }
-    }
-
+    check_statements(pool, sys)?;
     let zero = pool.zero();
     let (mass, rhs) = equations(pool, sys, gradients == Gradients::Reverse);
     for (j, c) in sys.coords.iter().enumerate() {
@@ -240,23 +223,76 @@ fn equations(
     (mass, rhs)
 }
 
-fn check_no_acceleration(
-    pool: &mut Pool,
-    sys: &LagrangianSystem,
-    e: ExprId,
-    statement: &'static str,
-) -> Result<(), MechError> {
-    match acceleration_in(pool, sys, e) {
-        Some(accel) => Err(MechError::AccelerationInEnergy { statement, accel }),
-        None => Ok(()),
+/// The checks of [`derive`] without the equations: every error [`derive`] would give, in
+/// time linear in the size of the statements and the number of coordinates (the mass matrix
+/// has `n²` entries; this looks only at those that can be nonzero, the velocities each
+/// momentum depends on).
+pub fn check(pool: &mut Pool, sys: &LagrangianSystem) -> Result<(), MechError> {
+    let n = sys.coords.len();
+    if sys.forces.len() != n {
+        return Err(MechError::ForceCount {
+            forces: sys.forces.len(),
+            coords: n,
+        });
     }
+    check_statements(pool, sys)?;
+    let qds: Vec<ExprId> = sys.coords.iter().map(|c| c.qd).collect();
+    let velocity: FxHashMap<ExprId, usize> =
+        qds.iter().enumerate().map(|(k, &qd)| (qd, k)).collect();
+    let momenta = pool.gradient(sys.lagrangian, &qds);
+    let zero = pool.zero();
+    for (c, &p) in sys.coords.iter().zip(&momenta) {
+        // Row j of M is ∂p_j/∂q'_k over k; only the velocities in p_j can give a nonzero.
+        let has_inertia = pool
+            .free_symbols(p)
+            .into_iter()
+            .filter(|s| velocity.contains_key(s))
+            .any(|qd| pool.diff(p, qd) != zero);
+        if !has_inertia {
+            return Err(MechError::NoInertia {
+                coord: c.name.clone(),
+            });
+        }
+    }
+    Ok(())
 }
 
-fn acceleration_in(pool: &mut Pool, sys: &LagrangianSystem, e: ExprId) -> Option<String> {
-    sys.coords
+/// No statement and no force involves an acceleration.
+fn check_statements(pool: &Pool, sys: &LagrangianSystem) -> Result<(), MechError> {
+    let accels: FxHashMap<ExprId, usize> = sys
+        .coords
         .iter()
-        .find(|c| pool.depends_on(e, c.qdd))
-        .map(|c| format!("{}''", c.name))
+        .enumerate()
+        .map(|(k, c)| (c.qdd, k))
+        .collect();
+    // The first coordinate (in order) whose acceleration `e` uses: one walk over `e`,
+    // where asking each coordinate in turn walked `e` once per coordinate.
+    let acceleration_in = |e: ExprId| -> Option<String> {
+        pool.free_symbols(e)
+            .into_iter()
+            .filter_map(|s| accels.get(&s).copied())
+            .min()
+            .map(|k| format!("{}''", sys.coords[k].name))
+    };
+    let statements = [
+        (Some(sys.lagrangian), "Lagrangian"),
+        (sys.dissipation, "dissipation function"),
+        (sys.power, "power statement"),
+    ];
+    for (e, statement) in statements {
+        if let Some(accel) = e.and_then(acceleration_in) {
+            return Err(MechError::AccelerationInEnergy { statement, accel });
+        }
+    }
+    for (c, f) in sys.coords.iter().zip(&sys.forces) {
+        if let Some(accel) = f.and_then(acceleration_in) {
+            return Err(MechError::AccelerationInForce {
+                coord: c.name.clone(),
+                accel,
+            });
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

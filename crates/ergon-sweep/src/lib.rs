@@ -26,5 +26,5 @@ pub use fit::{
     fit_sine, frequency_point, last_periods, wrap_degrees, FitError, FrequencyPoint, SineFit,
     MIN_SAMPLES,
 };
-pub use runner::{check_names, run_case, run_sweep, CaseReport, Status, SweepSpec};
+pub use runner::{check_names, run_case, run_sweep, CaseReport, Status, SweepSpec, MAX_THREADS};
 pub use signals::{plan_response, Omega, ResponsePlan, ResponseRequest};

@@ -116,6 +116,10 @@ pub fn check_names(
     Ok(())
 }
 
+/// The most worker threads a sweep may ask for ([`SweepSpec::threads`]): more is refused
+/// with [`SweepError::Threads`] before any is started.
+pub const MAX_THREADS: usize = 256;
+
 /// Run every case of `spec` on a pool of worker threads. `on_done` is called on the worker
 /// thread as each case finishes (in completion order: for progress and for writing the
 /// case's file); the reports are returned in case order. A failing case, even one that
@@ -129,6 +133,12 @@ where
     F: Fn(&CaseReport) + Sync,
 {
     check_names(spec.compiled, spec.cases, spec.base)?;
+    if spec.threads > MAX_THREADS {
+        return Err(SweepError::Threads {
+            threads: spec.threads,
+            why: format!("more than the limit of {MAX_THREADS}"),
+        });
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.threads)
         .build()

@@ -149,6 +149,14 @@ impl Pool {
     /// The partial derivative of `e` with respect to the symbol `x`, memoized on `(e, x)` for
     /// the life of the pool. Differentiating by a non-symbol gives 0 unless `e == x`.
     pub fn diff(&mut self, e: ExprId, x: ExprId) -> ExprId {
+        let mx = self.mask(x);
+        for n in self.deep_nodes(e, |p, n| p.mask(n) & mx == mx) {
+            self.diff_memoized(n, x);
+        }
+        self.diff_memoized(e, x)
+    }
+
+    fn diff_memoized(&mut self, e: ExprId, x: ExprId) -> ExprId {
         if e == x {
             return ONE;
         }
@@ -161,7 +169,7 @@ impl Pool {
         let r = if self.is_symbol(e) {
             ZERO
         } else {
-            self.chain(e, &mut |p, c| p.diff(c, x))
+            self.chain(e, &mut |p, c| p.diff_memoized(c, x))
         };
         self.diff_memo.insert((e, x), r);
         r
@@ -177,6 +185,8 @@ pub struct TimeDerivative {
     map: FxHashMap<ExprId, ExprId>,
     moving: u128,
     memo: FxHashMap<ExprId, ExprId>,
+    /// The newest node in `memo` (none yet: `None`).
+    newest: Option<ExprId>,
 }
 
 impl TimeDerivative {
@@ -187,6 +197,24 @@ impl TimeDerivative {
             map: map.into_iter().collect(),
             moving: 0,
             memo: FxHashMap::default(),
+            newest: None,
+        }
+    }
+
+    /// Teaches the operator that `symbol` moves with derivative `deriv`, keeping what it
+    /// has memoized when it can: a node older than `symbol` cannot contain it (a node is
+    /// built after its children), so when `symbol` is newer than every memoized node the
+    /// memo stays valid. Rebuilding the operator for each new symbol instead cost a pass
+    /// over every pair and every memoized derivative again (quadratic in a family of
+    /// inputs).
+    pub fn insert(&mut self, pool: &Pool, symbol: ExprId, deriv: ExprId) {
+        self.map.insert(symbol, deriv);
+        if self.moving != 0 {
+            self.moving |= pool.mask(symbol);
+        }
+        if self.newest.is_some_and(|n| n >= symbol) {
+            self.memo.clear();
+            self.newest = None;
         }
     }
 
@@ -199,6 +227,10 @@ impl TimeDerivative {
                 .keys()
                 .chain(std::iter::once(&self.t))
                 .fold(0, |m, &s| m | pool.mask(s));
+        }
+        let moving = self.moving;
+        for n in pool.deep_nodes(e, |p, n| p.mask(n) & moving != 0) {
+            self.rec(pool, n);
         }
         self.rec(pool, e)
     }
@@ -220,6 +252,7 @@ impl TimeDerivative {
             pool.chain(e, &mut |p, c| self.rec(p, c))
         };
         self.memo.insert(e, r);
+        self.newest = self.newest.max(Some(e));
         r
     }
 }

@@ -22,6 +22,9 @@ use crate::node::{ExprId, Func, Node};
 use crate::number::Number;
 use crate::pool::Pool;
 
+/// How many factors `Pool::group` pulls out of one sum, one inside the other, at most.
+const MAX_GROUP_DEPTH: u32 = 256;
+
 /// One term of a sum: a numeric coefficient times powers of distinct bases.
 #[derive(Clone, Debug)]
 struct Term {
@@ -49,7 +52,14 @@ impl Pool {
         self.mark_protected(roots, &mut fac.protected);
         roots
             .iter()
-            .map(|&r| self.factor_node(r, &mut fac))
+            .map(|&r| {
+                let protected = &fac.protected;
+                let deep = self.deep_nodes(r, |_, n| !protected.get(n.index()).is_some_and(|&p| p));
+                for n in deep {
+                    self.factor_node(n, &mut fac);
+                }
+                self.factor_node(r, &mut fac)
+            })
             .collect()
     }
 
@@ -145,7 +155,7 @@ impl Pool {
             Node::Add(xs) => xs.to_vec().iter().map(|&t| self.decompose(t)).collect(),
             _ => return s,
         };
-        self.group(terms)
+        self.group(terms, 0)
     }
 
     /// Replaces each pair of terms `c·P·cos(u)²`, `c·P·sin(u)²` by `c·P`.
@@ -193,8 +203,13 @@ impl Pool {
     /// inside and for the remaining terms. A base counts as shared between terms where its
     /// exponents have the same sign; the power pulled out is the one closest to 1 in
     /// magnitude (`x²·a + x³·b = x²·(a + x·b)`, `a/x + b/x² = (a + b/x)/x`).
-    fn group(&mut self, terms: Vec<Term>) -> ExprId {
-        if terms.len() < 2 {
+    ///
+    /// Each factor pulled out is one level of recursion; past [`MAX_GROUP_DEPTH`] levels the
+    /// remaining terms are summed as they are, so that a sum of thousands of terms sharing
+    /// factors in a chain (the derivative of a 20,000-deep `let` chain) neither overflows
+    /// the stack nor costs the square of its length.
+    fn group(&mut self, terms: Vec<Term>, depth: u32) -> ExprId {
+        if terms.len() < 2 || depth >= MAX_GROUP_DEPTH {
             let v: Vec<ExprId> = terms.iter().map(|t| self.compose(t)).collect();
             return self.sum(&v);
         }
@@ -247,8 +262,8 @@ impl Pool {
                 t.coeff = Number::int(1);
             }
         }
-        let inner = self.group(inner);
-        let rest = self.group(rest);
+        let inner = self.group(inner, depth + 1);
+        let rest = self.group(rest, depth + 1);
         let pulled = self.number(pulled);
         let f = self.pow(base, pulled);
         let c = self.number(if common { c } else { Number::int(1) });

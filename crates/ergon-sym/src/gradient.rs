@@ -60,14 +60,25 @@ impl Pool {
             let mut children = Vec::new();
             self.node(id).for_each_child(|c| children.push(c));
             children.sort_unstable();
-            children.dedup();
-            for c in children {
+            let is_sum = matches!(self.node(id), Node::Add(_));
+            let mut i = 0;
+            while i < children.len() {
+                let c = children[i];
+                let times = children[i..].iter().take_while(|&&k| k == c).count();
+                i += times;
                 if self.mask(c) & want == 0 || matches!(self.node(c), Node::Num(_)) {
                     continue;
                 }
                 // The local partial ∂id/∂c: the chain rule with c's derivative 1 and every
-                // other child's 0 (a child that occurs twice is counted twice).
-                let local = self.chain(id, &mut |_, k| if k == c { ONE } else { ZERO });
+                // other child's 0 (a child that occurs twice is counted twice). For a sum
+                // that is the number of times c is a term, without the chain rule's sum
+                // over every term (quadratic in a sum of n terms, such as
+                // `sum(x[i]'^2 for i in 1..n)`).
+                let local = if is_sum {
+                    self.int(times as i64)
+                } else {
+                    self.chain(id, &mut |_, k| if k == c { ONE } else { ZERO })
+                };
                 if local != ZERO {
                     let t = self.scale(a, local);
                     parts.entry(c).or_default().push(t);

@@ -9,6 +9,9 @@ use crate::number::Number;
 /// 128 symbols the mask of a node is exactly its set of free symbols.
 const MASK_BITS: u32 = 128;
 
+/// The height above which a memoized recursive operation first works bottom-up.
+pub(crate) const DEEP: u32 = 200;
+
 pub(crate) const ZERO: ExprId = ExprId(0);
 pub(crate) const ONE: ExprId = ExprId(1);
 pub(crate) const MINUS_ONE: ExprId = ExprId(2);
@@ -34,12 +37,18 @@ pub(crate) const HALF: ExprId = ExprId(3);
 /// - order: sum terms by the id of their non-numeric part, product factors by id, after the
 ///   numeric coefficient; `and`/`or` operands by id. Argument order never matters.
 ///
-/// Recursive operations (`diff`, `subs`, `expand`, the printers) recurse on the DAG depth,
-/// which stays small for expressions a parser can produce.
+/// Recursive operations (`diff`, `subs`, `expand`, the printers) recurse on the DAG depth.
+/// A DAG can be deeper than any expression a parser produces (a chain of 20,000 `let`
+/// definitions, each using the one before), so `diff`, `subs`, `depends_on` and the time
+/// derivative first visit the nodes above 200 levels iteratively, children first (see
+/// [`Pool::deep_nodes`]): their recursion then stops within `DEEP` levels at a memoized
+/// result, whatever the depth of the DAG.
 #[derive(Clone)]
 pub struct Pool {
     nodes: Vec<Node>,
     masks: Vec<u128>,
+    /// The height of each node: 0 for a number or a symbol, else 1 + that of its highest child.
+    heights: Vec<u32>,
     table: FxHashMap<Node, ExprId>,
     nsyms: u32,
     pub(crate) diff_memo: FxHashMap<(ExprId, ExprId), ExprId>,
@@ -52,6 +61,7 @@ impl Default for Pool {
         let mut p = Pool {
             nodes: Vec::new(),
             masks: Vec::new(),
+            heights: Vec::new(),
             table: FxHashMap::default(),
             nsyms: 0,
             diff_memo: FxHashMap::default(),
@@ -101,20 +111,25 @@ impl Pool {
             return id;
         }
         let id = ExprId(u32::try_from(self.nodes.len()).expect("more than 2^32 nodes"));
-        let mask = match &node {
+        let (mask, height) = match &node {
             Node::Sym(_) => {
                 let bit = self.nsyms % MASK_BITS;
                 self.nsyms += 1;
-                1u128 << bit
+                (1u128 << bit, 0)
             }
+            Node::Num(_) => (0, 0),
             other => {
-                let mut m = 0;
-                other.for_each_child(|c| m |= self.masks[c.index()]);
-                m
+                let (mut m, mut h) = (0, 0);
+                other.for_each_child(|c| {
+                    m |= self.masks[c.index()];
+                    h = h.max(self.heights[c.index()] + 1);
+                });
+                (m, h)
             }
         };
         self.nodes.push(node.clone());
         self.masks.push(mask);
+        self.heights.push(height);
         self.table.insert(node, id);
         id
     }
@@ -178,8 +193,14 @@ impl Pool {
 
     /// The symbols `e` depends on, sorted by id, without duplicates.
     pub fn free_symbols(&self, e: ExprId) -> Vec<ExprId> {
+        self.free_symbols_of(&[e])
+    }
+
+    /// The symbols any of `roots` depends on, sorted by id, without duplicates: one walk
+    /// over the shared DAG (a walk per root costs the shared part once per root).
+    pub fn free_symbols_of(&self, roots: &[ExprId]) -> Vec<ExprId> {
         let mut out = Vec::new();
-        self.visit(&[e], |p, id| {
+        self.visit(roots, |p, id| {
             if p.is_symbol(id) {
                 out.push(id);
             }
@@ -206,22 +227,78 @@ impl Pool {
         self.depends_walk(e, x)
     }
 
+    /// Iterative (children before parents, on an explicit stack), so a deep DAG cannot
+    /// overflow the call stack.
     fn depends_walk(&mut self, e: ExprId, x: ExprId) -> bool {
-        if e == x {
-            return true;
-        }
         let mx = self.masks[x.index()];
-        if self.masks[e.index()] & mx != mx {
-            return false;
-        }
-        if let Some(&d) = self.dep_memo.get(&(e, x)) {
+        let known = |p: &Pool, n: ExprId| -> Option<bool> {
+            if n == x {
+                Some(true)
+            } else if p.masks[n.index()] & mx != mx {
+                Some(false)
+            } else {
+                p.dep_memo.get(&(n, x)).copied()
+            }
+        };
+        if let Some(d) = known(self, e) {
             return d;
         }
-        let mut kids = Vec::new();
-        self.node(e).for_each_child(|c| kids.push(c));
-        let d = kids.into_iter().any(|c| self.depends_walk(c, x));
-        self.dep_memo.insert((e, x), d);
-        d
+        let mut stack = vec![(e, false)];
+        while let Some((n, children_done)) = stack.pop() {
+            if known(self, n).is_some() {
+                continue;
+            }
+            if children_done {
+                let mut d = false;
+                self.node(n)
+                    .for_each_child(|c| d |= known(self, c) == Some(true));
+                self.dep_memo.insert((n, x), d);
+            } else {
+                stack.push((n, true));
+                let mut kids = Vec::new();
+                self.node(n).for_each_child(|c| {
+                    if known(self, c).is_none() {
+                        kids.push(c)
+                    }
+                });
+                stack.extend(kids.into_iter().map(|c| (c, false)));
+            }
+        }
+        self.dep_memo[&(e, x)]
+    }
+
+    /// The height of `e`: 0 for a number or symbol, else 1 + the height of its highest child.
+    pub fn height(&self, e: ExprId) -> u32 {
+        self.heights[e.index()]
+    }
+
+    /// The nodes of `root`'s DAG higher than 200 levels (`DEEP`) for which `keep` holds, reached through
+    /// such nodes only, children before parents. A memoized recursive operation called on
+    /// each in turn recurses at most `DEEP` levels before it meets a memoized result.
+    /// Empty for a DAG no higher than `DEEP` (every expression a parser produces).
+    /// Public for the memoized recursions of other crates (lowering to a tape).
+    pub fn deep_nodes(&self, root: ExprId, keep: impl Fn(&Pool, ExprId) -> bool) -> Vec<ExprId> {
+        let deep = |p: &Pool, n: ExprId| p.heights[n.index()] > DEEP && keep(p, n);
+        if !deep(self, root) {
+            return Vec::new();
+        }
+        let mut seen = rustc_hash::FxHashSet::default();
+        let mut stack = vec![root];
+        let mut out = Vec::new();
+        while let Some(n) = stack.pop() {
+            if !seen.insert(n) {
+                continue;
+            }
+            out.push(n);
+            self.node(n).for_each_child(|c| {
+                if deep(self, c) && !seen.contains(&c) {
+                    stack.push(c)
+                }
+            });
+        }
+        // A node is built after its children: increasing ids put children first.
+        out.sort_unstable();
+        out
     }
 
     /// The dependency mask of a node: a superset of its free symbols, exact with ≤ 128 symbols.
@@ -242,16 +319,19 @@ impl Pool {
     }
 
     /// Call `f` once on every node reachable from `roots` (iteratively: deep DAGs are fine).
+    /// The cost is that of the nodes reached, not of the pool: elaboration asks for the
+    /// free symbols of one small expression per family element, in a pool that holds them
+    /// all.
     pub(crate) fn visit(&self, roots: &[ExprId], mut f: impl FnMut(&Pool, ExprId)) {
-        let mut seen = vec![false; self.nodes.len()];
+        let mut seen = rustc_hash::FxHashSet::default();
         let mut stack: Vec<ExprId> = roots.to_vec();
         while let Some(id) = stack.pop() {
-            if std::mem::replace(&mut seen[id.index()], true) {
+            if !seen.insert(id) {
                 continue;
             }
             f(self, id);
             self.node(id).for_each_child(|c| {
-                if !seen[c.index()] {
+                if !seen.contains(&c) {
                     stack.push(c)
                 }
             });

@@ -47,7 +47,14 @@ impl Pool {
             keys |= m;
         }
         let mut memo = FxHashMap::default();
-        self.subs_rec(e, map, shortcut.then_some(keys), &mut memo)
+        let keys = shortcut.then_some(keys);
+        let deep = self.deep_nodes(e, |p, n| {
+            !map.contains_key(&n) && keys.is_none_or(|k| p.mask(n) & k != 0)
+        });
+        for n in deep {
+            self.subs_rec(n, map, keys, &mut memo);
+        }
+        self.subs_rec(e, map, keys, &mut memo)
     }
 
     fn subs_rec(

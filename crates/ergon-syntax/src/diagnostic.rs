@@ -36,6 +36,10 @@ pub struct Diagnostic {
     pub secondary: Vec<Label>,
     /// A suggestion printed as `= help: ...`.
     pub help: Option<String>,
+    /// How many more diagnostics like this one were folded into it (see
+    /// [`Diagnostic::repeat_key`]): a mistake inside a loop over a million values is
+    /// reported once, "and 999,999 more like it".
+    pub repeats: u64,
 }
 
 impl Diagnostic {
@@ -54,6 +58,30 @@ impl Diagnostic {
             },
             secondary: Vec::new(),
             help: None,
+            repeats: 0,
+        }
+    }
+
+    /// What the repeats of one mistake share: the severity, the place, and the message up
+    /// to the numbers in it (`index 7 is out of range` repeats `index 6 is out of range`).
+    pub fn repeat_key(&self) -> RepeatKey {
+        let mut message = String::with_capacity(self.message.len());
+        let mut in_number = false;
+        for c in self.message.chars() {
+            if c.is_ascii_digit() {
+                if !in_number {
+                    message.push('#');
+                }
+                in_number = true;
+            } else {
+                in_number = false;
+                message.push(c);
+            }
+        }
+        RepeatKey {
+            severity: self.severity,
+            span: self.primary.span,
+            message,
         }
     }
 
@@ -91,6 +119,73 @@ impl Diagnostic {
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
     }
+}
+
+/// See [`Diagnostic::repeat_key`].
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct RepeatKey {
+    severity: Severity,
+    span: Span,
+    message: String,
+}
+
+/// A list of diagnostics that folds repeats as they come: a repeat of a diagnostic already
+/// in the list adds one to that one's [`Diagnostic::repeats`] instead of a new entry, so
+/// neither the list nor what is printed of it grows with the number of times a loop
+/// makes the same mistake.
+#[derive(Clone, Debug, Default)]
+pub struct Diagnostics {
+    list: Vec<Diagnostic>,
+    index: std::collections::HashMap<RepeatKey, usize>,
+}
+
+impl Diagnostics {
+    /// An empty list.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds `d`, or counts it as a repeat. Returns the index of the new entry, or `None`
+    /// for a repeat.
+    pub fn push(&mut self, d: Diagnostic) -> Option<usize> {
+        let key = d.repeat_key();
+        if let Some(&i) = self.index.get(&key) {
+            self.list[i].repeats += 1 + d.repeats;
+            return None;
+        }
+        self.index.insert(key, self.list.len());
+        self.list.push(d);
+        Some(self.list.len() - 1)
+    }
+
+    /// The diagnostics, repeats folded, in the order of their first occurrence.
+    pub fn as_slice(&self) -> &[Diagnostic] {
+        &self.list
+    }
+
+    /// The entry at `i` (as returned by [`Diagnostics::push`]).
+    pub fn get_mut(&mut self, i: usize) -> Option<&mut Diagnostic> {
+        self.list.get_mut(i)
+    }
+
+    /// Whether any entry is an error.
+    pub fn has_error(&self) -> bool {
+        self.list.iter().any(Diagnostic::is_error)
+    }
+
+    /// The list.
+    pub fn into_vec(self) -> Vec<Diagnostic> {
+        self.list
+    }
+}
+
+/// `diags` with repeats folded into their first occurrence (see [`Diagnostics`]).
+pub fn group_repeated(diags: impl IntoIterator<Item = Diagnostic>) -> Vec<Diagnostic> {
+    let mut out = Diagnostics::new();
+    for d in diags {
+        out.push(d);
+    }
+    out.into_vec()
 }
 
 /// The candidate closest to `name` by edit distance, for "did you mean" hints.

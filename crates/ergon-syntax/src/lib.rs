@@ -31,7 +31,9 @@ pub use ast::{
     InitMode, InitStmt, InitUnknown, Module, OutputItem, OutputLoop, ParamItem, Setting, StateItem,
     Stmt, StmtKind, SweepStmt, UnaryOp,
 };
-pub use diagnostic::{suggest, Diagnostic, Label, Severity};
+pub use diagnostic::{
+    group_repeated, suggest, Diagnostic, Diagnostics, Label, RepeatKey, Severity,
+};
 pub use event::{Assignment, EventAction, Message, MessagePart, NumberFormat, When};
 pub use render::render;
 pub use span::{line_col, Span};

@@ -52,7 +52,25 @@ fn render_one(renderer: &Renderer, diag: &Diagnostic, source: &str, path: &str) 
     if let Some(help) = &diag.help {
         group = group.element(Level::HELP.message(help.as_str()));
     }
+    let more;
+    if diag.repeats > 0 {
+        more = format!("and {} more like it", thousands(diag.repeats));
+        group = group.element(Level::NOTE.message(more.as_str()));
+    }
     renderer.render(&[group])
+}
+
+/// `999999` as `999,999`.
+fn thousands(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::with_capacity(digits.len() + digits.len() / 3);
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }
 
 fn non_empty(s: &str) -> Option<&str> {
@@ -92,6 +110,34 @@ mod tests {
         assert!(!plain.contains('\u{1b}'));
         assert!(render(&diags, src, "p", true).contains("\u{1b}["));
         assert_eq!(render(&[], src, "p", false), "");
+    }
+
+    #[test]
+    fn repeats_are_counted_once() {
+        let src = "x = 1";
+        let diags = crate::group_repeated((0..1_000_000).map(|i| {
+            Diagnostic::error(
+                format!("index {i} is out of range"),
+                Span::new(0, 1),
+                "here",
+            )
+        }));
+        assert_eq!(diags.len(), 1);
+        assert_eq!(diags[0].repeats, 999_999);
+        let out = render(&diags, src, "p", false);
+        assert!(out.contains("= note: and 999,999 more like it"), "{out}");
+        assert!(out.starts_with("error: index 0 is out of range\n"), "{out}");
+        assert_eq!(thousands(0), "0");
+        assert_eq!(thousands(1000), "1,000");
+        assert_eq!(thousands(123), "123");
+        // Another place, or another message, is another diagnostic.
+        let two = crate::group_repeated([
+            Diagnostic::error("a", Span::new(0, 1), ""),
+            Diagnostic::error("a", Span::new(2, 3), ""),
+            Diagnostic::error("b", Span::new(0, 1), ""),
+            Diagnostic::warning("a", Span::new(0, 1), ""),
+        ]);
+        assert_eq!(two.len(), 4);
     }
 
     #[test]

@@ -327,7 +327,7 @@ impl Elaborator<'_> {
                     if !inner_ok {
                         let d = self.mismatch(span, lhs, &a, rhs, &b, what);
                         if a.dims.len() == 1 && b.dims.len() == 1 {
-                            if let Some(last) = self.diags.last_mut() {
+                            if let Some(last) = self.last_error_mut() {
                                 last.help = Some(
                                     "`*` of two vectors is not defined: use `dot(a, b)` or `cross(a, b)`".into(),
                                 );

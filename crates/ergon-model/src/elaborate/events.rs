@@ -148,8 +148,8 @@ impl Elaborator<'_> {
         let syms = self.pool.free_symbols(e);
         syms.iter().any(|&s| {
             s == self.time
-                || self.coords.iter().any(|c| c.q == s || c.qd == s)
-                || self.states.iter().any(|st| st.symbol == s)
+                || matches!(self.coord_of.get(&s), Some(&(_, 0 | 1)))
+                || matches!(self.state_of.get(&s), Some(&(_, false)))
         })
     }
 
@@ -157,18 +157,13 @@ impl Elaborator<'_> {
     /// states come from a mass-matrix solve the event test does not make.
     fn no_derived_values(&mut self, e: ExprId, span: Span, what: &str) -> Option<()> {
         let syms = self.pool.free_symbols(e);
-        let used = syms.iter().find_map(|&s| {
-            self.coords
-                .iter()
-                .find(|c| c.qdd == s)
-                .map(|c| format!("{}''", c.name))
-                .or_else(|| {
-                    self.states
-                        .iter()
-                        .find(|st| st.deriv == s)
-                        .map(|st| format!("{}'", st.name))
-                })
-        });
+        let used =
+            syms.iter()
+                .find_map(|&s| match (self.coord_of.get(&s), self.state_of.get(&s)) {
+                    (Some(&(c, 2)), _) => Some(format!("{}''", self.coords[c].name)),
+                    (_, Some(&(st, true))) => Some(format!("{}'", self.states[st].name)),
+                    _ => None,
+                });
         let Some(name) = used else {
             return Some(());
         };

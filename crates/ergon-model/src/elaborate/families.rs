@@ -167,6 +167,7 @@ impl Elaborator<'_> {
         let env = |s: ExprId| self.param_values.get(&s).copied();
         let numeric = self.pool.eval(value, &env).unwrap_or(f64::NAN);
         self.param_values.insert(symbol, numeric);
+        self.param_of.insert(symbol, self.params.len());
         self.params.push(Param {
             name: name.to_string(),
             symbol,
@@ -259,7 +260,7 @@ impl Elaborator<'_> {
                 let q = self.pool.symbol(&element);
                 let qd = self.pool.symbol(&format!("{element}'"));
                 let qdd = self.pool.symbol(&format!("{element}''"));
-                self.coords.push(Coord {
+                let c = self.push_coord(Coord {
                     name: element,
                     q,
                     qd,
@@ -268,7 +269,7 @@ impl Elaborator<'_> {
                     init_vel: None,
                     span: name.span,
                 });
-                self.fams[f].elems[k] = Some(Binding::Coord(self.coords.len() - 1));
+                self.fams[f].elems[k] = Some(Binding::Coord(c));
             }
             f
         } else {

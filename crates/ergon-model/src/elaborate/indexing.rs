@@ -3,7 +3,7 @@
 
 use ergon_syntax::{Expr, ExprKind, Ident, Span};
 
-use super::ranges::{element_name, index_tuples};
+use super::ranges::{element_name, index_at};
 use super::{label, range_text, Binding, Ctx, Elaborator};
 use crate::value::{range_len, shape_text, Val};
 
@@ -34,9 +34,11 @@ impl Elaborator<'_> {
         let name = fam.name.clone();
         let bindings: Vec<Option<Binding>> = fam.elems[start..start + inner].to_vec();
         let mut elems = Vec::with_capacity(inner);
-        let tuples = index_tuples(&fam.dims.clone());
+        let all_dims = fam.dims.clone();
         for (j, b) in bindings.into_iter().enumerate() {
-            let element = element_name(&name, &tuples[start + j]);
+            // The name of this one element only: listing every tuple of the family made
+            // each use of an element cost the family's size (quadratic in `n`).
+            let element = element_name(&name, &index_at(&all_dims, start + j));
             let Some(b) = b else {
                 self.error(
                     span,

@@ -29,7 +29,11 @@ impl Elaborator<'_> {
             let Some(q) = v.as_scalar() else {
                 return el.scalar(v, target).is_some();
             };
-            let Some(i) = el.coords.iter().position(|c| c.q == q) else {
+            let Some(i) = el
+                .coord_of
+                .get(&q)
+                .and_then(|&(i, p)| (p == 0).then_some(i))
+            else {
                 el.error(
                     target.span,
                     format!("force on `{}`, which is not a coordinate", ident.name),
@@ -143,8 +147,8 @@ impl Elaborator<'_> {
             );
             return;
         }
-        if let Some(first) = outputs.iter().find(|o| o.name == name) {
-            let first = first.span;
+        if let Some(&k) = self.output_index.get(&name) {
+            let first = outputs[k].span;
             self.error(
                 span,
                 format!("output `{name}` is listed twice"),
@@ -154,6 +158,7 @@ impl Elaborator<'_> {
             .push(label(first, "first here"));
             return;
         }
+        self.output_index.insert(name.clone(), outputs.len());
         outputs.push(Output {
             name,
             expr: e,
@@ -179,7 +184,7 @@ impl Elaborator<'_> {
             );
             return;
         }
-        if outputs.iter().any(|o| o.name == name) {
+        if self.output_index.contains_key(name) {
             // Reported with the right span by `push_output`.
             let e = self.pool.zero();
             self.push_output(name.to_string(), span, e, outputs);

@@ -21,7 +21,8 @@ use std::collections::{HashMap, HashSet};
 
 use ergon_sym::{CmpOp, ExprId, Func, Pool, TimeDerivative};
 use ergon_syntax::{
-    suggest, BinOp, Diagnostic, EnergyKind, Expr, ExprKind, Module, Span, StmtKind, UnaryOp,
+    suggest, BinOp, Diagnostic, Diagnostics, EnergyKind, Expr, ExprKind, Module, Span, StmtKind,
+    UnaryOp,
 };
 
 use crate::value::Val;
@@ -102,7 +103,12 @@ enum Ctx {
 struct Elaborator<'a> {
     source: &'a str,
     pool: Pool,
-    diags: Vec<Diagnostic>,
+    /// The diagnostics so far, repeats folded (a mistake inside a loop is one entry).
+    diags: Diagnostics,
+    /// What `error` hands back for a repeat, to be filled in and dropped.
+    scratch: Diagnostic,
+    /// The entry of the latest `error`, `None` when it was a repeat.
+    last_error: Option<usize>,
     scope: HashMap<String, (Binding, Span)>,
     params: Vec<Param>,
     coords: Vec<Coord>,
@@ -124,8 +130,6 @@ struct Elaborator<'a> {
     energies: Energies,
     time: ExprId,
     dt: Option<TimeDerivative>,
-    /// The symbol-to-derivative pairs `dt` was built from.
-    dt_pairs: Vec<(ExprId, ExprId)>,
     fams: Vec<Fam>,
     /// Numeric value of each parameter (NaN when it cannot be computed), for ranges.
     param_values: HashMap<ExprId, f64>,
@@ -139,6 +143,15 @@ struct Elaborator<'a> {
     opts: ElabOptions,
     /// Loop iterations and family elements so far (see `ranges::spend`).
     expansion: u64,
+    /// The coordinate of each position, velocity and acceleration symbol, with its number
+    /// of primes (so that a lookup by symbol costs O(1), not a pass over the coordinates).
+    coord_of: HashMap<ExprId, (usize, u8)>,
+    /// The state of each state symbol and derivative symbol (`true` for the derivative).
+    state_of: HashMap<ExprId, (usize, bool)>,
+    /// The parameter of each parameter symbol.
+    param_of: HashMap<ExprId, usize>,
+    /// The output columns so far, by name (to refuse a name listed twice).
+    output_index: HashMap<String, usize>,
 }
 
 /// Elaborate a parsed module. Returns the model and its warnings, or every error found (with
@@ -162,7 +175,9 @@ pub fn elaborate_with(
     let mut el = Elaborator {
         source,
         pool,
-        diags: Vec::new(),
+        diags: Diagnostics::new(),
+        scratch: Diagnostic::error("", Span::default(), ""),
+        last_error: None,
         scope: HashMap::new(),
         params: Vec::new(),
         coords: Vec::new(),
@@ -177,7 +192,6 @@ pub fn elaborate_with(
         energies: Energies::default(),
         time,
         dt: None,
-        dt_pairs: Vec::new(),
         fams: Vec::new(),
         param_values: HashMap::new(),
         structural: HashSet::new(),
@@ -186,18 +200,20 @@ pub fn elaborate_with(
         inputs: Vec::new(),
         opts: opts.clone(),
         expansion: 0,
+        coord_of: HashMap::new(),
+        state_of: HashMap::new(),
+        param_of: HashMap::new(),
+        output_index: HashMap::new(),
     };
     el.scope
         .insert("t".into(), (Binding::Time, Span::default()));
     el.scope.insert("pi".into(), (Binding::Pi, Span::default()));
     let model = el.run(module);
-    let has_error = el
-        .diags
-        .iter()
-        .any(|d| d.severity == ergon_syntax::Severity::Error);
+    let has_error = el.diags.has_error();
+    let diags = std::mem::take(&mut el.diags).into_vec();
     match model {
-        Some(m) if !has_error => Ok((m, el.diags)),
-        _ => Err(el.diags),
+        Some(m) if !has_error => Ok((m, diags)),
+        _ => Err(diags),
     }
 }
 
@@ -208,9 +224,20 @@ impl Elaborator<'_> {
         message: impl Into<String>,
         label: impl Into<String>,
     ) -> &mut Diagnostic {
-        self.diags
-            .push(Diagnostic::error(message.into(), span, label.into()));
-        self.diags.last_mut().expect("just pushed")
+        let d = Diagnostic::error(message.into(), span, label.into());
+        self.last_error = self.diags.push(d);
+        match self.last_error {
+            Some(i) => self.diags.get_mut(i).expect("just pushed"),
+            None => {
+                self.scratch = Diagnostic::error("", span, "");
+                &mut self.scratch
+            }
+        }
+    }
+
+    /// The latest error, to add to it; `None` when it was a repeat of an earlier one.
+    fn last_error_mut(&mut self) -> Option<&mut Diagnostic> {
+        self.last_error.and_then(|i| self.diags.get_mut(i))
     }
 
     /// Check a new name against the reserved ones and earlier declarations.
@@ -258,8 +285,7 @@ impl Elaborator<'_> {
                     .value
                     .as_ref()
                     .and_then(|v| self.expr(v, Ctx::Constant));
-                let idx = self.coords.len();
-                self.coords.push(Coord {
+                let idx = self.push_coord(Coord {
                     name: name.clone(),
                     q,
                     qd,
@@ -274,7 +300,7 @@ impl Elaborator<'_> {
                 if self.family_velocity(&item.name, item.value.as_ref()) {
                     continue;
                 }
-                let Some(idx) = self.coords.iter().position(|c| &c.name == name) else {
+                let Some(idx) = self.coord_named(name) else {
                     self.error(
                         item.name.span,
                         format!("initial velocity of `{name}` before `{name}` is declared"),
@@ -308,6 +334,26 @@ impl Elaborator<'_> {
         }
     }
 
+    /// Adds a coordinate; returns its index.
+    fn push_coord(&mut self, c: Coord) -> usize {
+        let idx = self.coords.len();
+        self.coord_of.insert(c.q, (idx, 0));
+        self.coord_of.insert(c.qd, (idx, 1));
+        self.coord_of.insert(c.qdd, (idx, 2));
+        self.coords.push(c);
+        idx
+    }
+
+    /// The coordinate declared as `name` (a scalar coordinate or an element `x[2]`).
+    fn coord_named(&self, name: &str) -> Option<usize> {
+        match self.scope.get(name) {
+            Some(&(Binding::Coord(i), _)) => Some(i),
+            // Element names are not in the scope; they are rare here (a force or velocity
+            // written with a printed element name), so a search is fine.
+            _ => self.coords.iter().position(|c| c.name == name),
+        }
+    }
+
     /// Whether an expression is a condition rather than a number. Decided on the syntax,
     /// because the pool folds constant comparisons to the numbers 0 and 1.
     fn is_bool(&self, e: &Expr) -> bool {
@@ -331,9 +377,29 @@ impl Elaborator<'_> {
             return;
         };
         let d = dt.apply(&mut self.pool, value);
-        self.dt_pairs.push((symbol, d));
-        self.dt = Some(TimeDerivative::new(self.time, self.dt_pairs.clone()));
+        dt.insert(&self.pool, symbol, d);
     }
+}
+
+/// The symbols of coordinates: see `Elaborator::coord_of`.
+fn coord_symbols(coords: &[Coord]) -> HashMap<ExprId, (usize, u8)> {
+    let mut m = HashMap::new();
+    for (i, c) in coords.iter().enumerate() {
+        m.insert(c.q, (i, 0));
+        m.insert(c.qd, (i, 1));
+        m.insert(c.qdd, (i, 2));
+    }
+    m
+}
+
+/// The symbols of states: see `Elaborator::state_of`.
+fn state_symbols(states: &[State]) -> HashMap<ExprId, (usize, bool)> {
+    let mut m = HashMap::new();
+    for (i, s) in states.iter().enumerate() {
+        m.insert(s.symbol, (i, false));
+        m.insert(s.deriv, (i, true));
+    }
+    m
 }
 
 fn label(span: Span, message: impl Into<String>) -> ergon_syntax::Label {
@@ -466,7 +532,9 @@ impl Model {
         let mut el = Elaborator {
             source: text,
             pool: std::mem::take(&mut self.pool),
-            diags: Vec::new(),
+            diags: Diagnostics::new(),
+            scratch: Diagnostic::error("", Span::default(), ""),
+            last_error: None,
             scope,
             params: self.params.clone(),
             coords: self.coords.clone(),
@@ -480,8 +548,7 @@ impl Model {
             bool_lets: Default::default(),
             energies: self.energies.clone(),
             time: self.time,
-            dt: Some(TimeDerivative::new(self.time, pairs.clone())),
-            dt_pairs: pairs,
+            dt: Some(TimeDerivative::new(self.time, pairs)),
             fams: Vec::new(),
             param_values: HashMap::new(),
             structural: HashSet::new(),
@@ -490,12 +557,22 @@ impl Model {
             inputs: self.inputs.clone(),
             opts: ElabOptions::default(),
             expansion: 0,
+            coord_of: coord_symbols(&self.coords),
+            state_of: state_symbols(&self.states),
+            param_of: self
+                .params
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (p.symbol, i))
+                .collect(),
+            output_index: HashMap::new(),
         };
         let result = el.expr(&expr, Ctx::Output);
         self.pool = std::mem::take(&mut el.pool);
+        let diags = std::mem::take(&mut el.diags).into_vec();
         match result {
-            Some(e) if el.diags.is_empty() => Ok(e),
-            _ => Err(el.diags),
+            Some(e) if diags.is_empty() => Ok(e),
+            _ => Err(diags),
         }
     }
 }

@@ -29,11 +29,7 @@ impl Elaborator<'_> {
         self.check_model(module, &st.forces, &st.energy_spans);
         let outputs = self.outputs(st.outputs);
         let inits = self.inits(&st.inits);
-        if !self
-            .diags
-            .iter()
-            .any(|d| d.severity == ergon_syntax::Severity::Error)
-        {
+        if !self.diags.has_error() {
             let mut init_roots: Vec<ExprId> =
                 inits.iter().flat_map(|i| i.residuals.clone()).collect();
             init_roots.extend(st.events.iter().flat_map(crate::event::Event::roots));
@@ -172,7 +168,6 @@ impl Elaborator<'_> {
             .flat_map(|c| [(c.q, c.qd), (c.qd, c.qdd)])
             .chain(self.states.iter().map(|s| (s.symbol, s.deriv)))
             .collect();
-        self.dt_pairs = coord_pairs.clone();
         self.dt = Some(TimeDerivative::new(self.time, coord_pairs));
         title
     }
@@ -334,7 +329,7 @@ impl Elaborator<'_> {
                 return;
             }
         }
-        let Some(i) = self.coords.iter().position(|c| c.name == coord.name) else {
+        let Some(i) = self.coord_named(&coord.name) else {
             let names: Vec<String> = self.coords.iter().map(|c| c.name.clone()).collect();
             let hint = suggest(&coord.name, names.iter().map(|s| s.as_str()))
                 .map(|s| format!("did you mean `{s}`?"));

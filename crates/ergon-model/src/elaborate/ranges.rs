@@ -24,6 +24,17 @@ pub(super) fn index_tuples(dims: &[(i64, i64)]) -> Vec<Vec<i64>> {
     out
 }
 
+/// The index tuple of the element at row-major position `flat` of `dims`.
+pub(super) fn index_at(dims: &[(i64, i64)], mut flat: usize) -> Vec<i64> {
+    let mut idx = vec![0; dims.len()];
+    for (k, &(lo, hi)) in dims.iter().enumerate().rev() {
+        let len = range_len((lo, hi)).max(1);
+        idx[k] = lo + (flat % len) as i64;
+        flat /= len;
+    }
+    idx
+}
+
 /// `x[1]`, `K[1,2]`: the scalar name of an element (and how printed equations spell it,
 /// so that they parse back).
 pub(super) fn element_name(base: &str, idx: &[i64]) -> String {
@@ -93,7 +104,7 @@ impl Elaborator<'_> {
     pub(super) fn mark_structural(&mut self, e: ExprId) {
         let mut stack = self.pool.free_symbols(e);
         while let Some(s) = stack.pop() {
-            if let Some(i) = self.params.iter().position(|p| p.symbol == s) {
+            if let Some(&i) = self.param_of.get(&s) {
                 if self.structural.insert(i) {
                     stack.extend(self.pool.free_symbols(self.params[i].value));
                 }

@@ -87,6 +87,9 @@ impl Elaborator<'_> {
         let symbol = self.pool.symbol(name);
         let deriv = self.pool.symbol(&format!("{name}'"));
         let zero = self.pool.zero();
+        let idx = self.states.len();
+        self.state_of.insert(symbol, (idx, false));
+        self.state_of.insert(deriv, (idx, true));
         self.states.push(State {
             name: name.to_string(),
             symbol,
@@ -190,33 +193,26 @@ impl Elaborator<'_> {
         if self.states.is_empty() {
             return None;
         }
-        let derivs: HashMap<ExprId, usize> = self
-            .states
-            .iter()
-            .enumerate()
-            .map(|(i, s)| (s.deriv, i))
-            .collect();
-        let mut found: Option<usize> = None;
-        for s in self.pool.free_symbols(e) {
-            if let Some(&i) = derivs.get(&s) {
-                found = Some(found.map_or(i, |f: usize| f.min(i)));
-            }
-        }
-        found.map(|i| self.states[i].name.clone())
+        self.pool
+            .free_symbols(e)
+            .into_iter()
+            .filter_map(|s| match self.state_of.get(&s) {
+                Some(&(i, true)) => Some(i),
+                _ => None,
+            })
+            .min()
+            .map(|i| self.states[i].name.clone())
     }
 
     /// The name of a state that `e` uses, if any.
     fn state_in(&self, e: ExprId) -> Option<String> {
-        let syms: HashMap<ExprId, usize> = self
-            .states
-            .iter()
-            .enumerate()
-            .map(|(i, s)| (s.symbol, i))
-            .collect();
         self.pool
             .free_symbols(e)
             .into_iter()
-            .filter_map(|s| syms.get(&s).copied())
+            .filter_map(|s| match self.state_of.get(&s) {
+                Some(&(i, false)) => Some(i),
+                _ => None,
+            })
             .min()
             .map(|i| self.states[i].name.clone())
     }

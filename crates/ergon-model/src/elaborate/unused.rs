@@ -30,10 +30,7 @@ impl Elaborator<'_> {
         roots.extend(self.inputs.iter().map(|i| i.value));
         roots.extend(self.states.iter().filter_map(|s| s.init));
         roots.extend(self.rates.iter().flatten());
-        let mut used = std::collections::HashSet::new();
-        for r in roots {
-            used.extend(self.pool.free_symbols(r));
-        }
+        let mut used: HashSet<ExprId> = self.pool.free_symbols_of(&roots).into_iter().collect();
         for &i in &self.structural {
             used.insert(self.params[i].symbol);
         }
@@ -45,12 +42,16 @@ impl Elaborator<'_> {
         }
         // A `let` named in the branch of an option that is off brings its own parameters
         // (its value has every `let` it reads already substituted).
-        for (name, e) in &self.lets {
-            let base = name.split('[').next().unwrap_or(name);
-            if self.dropped_names.contains(base) {
-                used.extend(self.pool.free_symbols(*e));
-            }
-        }
+        let dropped_lets: Vec<ExprId> = self
+            .lets
+            .iter()
+            .filter(|(name, _)| {
+                let base = name.split('[').next().unwrap_or(name);
+                self.dropped_names.contains(base)
+            })
+            .map(|(_, e)| *e)
+            .collect();
+        used.extend(self.pool.free_symbols_of(&dropped_lets));
         // A family is reported once, and only when none of its elements is used (a table
         // need not be used in full).
         let mut in_family: HashMap<usize, usize> = HashMap::new();
