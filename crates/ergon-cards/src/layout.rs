@@ -219,7 +219,8 @@ pub struct Column {
 pub const MAX_FRAME_CURVES: usize = 3;
 
 /// The most values one field of a card may hold (the product of its dimensions `F(2,6)`, or
-/// the value of its count field `F(NFREQ)` in a card file), and the most parameters the
-/// targets of one field may name (`-> P[1..6]`): a layout or card file asking for more is
-/// refused with a message naming this limit, instead of running out of memory.
+/// the value of its count field `F(NFREQ)` in a card file), the most parameters the
+/// targets of one field may name (`-> P[1..6]`), and the most cases the case lists of one
+/// data set may make: a layout or card file asking for more is refused with a message
+/// naming this limit, instead of running out of memory.
 pub const MAX_FIELD_VALUES: usize = 100_000;

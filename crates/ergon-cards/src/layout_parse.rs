@@ -673,6 +673,32 @@ group 4 "STATES" states
     }
 
     #[test]
+    fn sizes_beyond_the_limit_are_refused() {
+        let e = |t: &str| parse_layout(t).unwrap_err().to_string();
+        assert_eq!(
+            e("card 1 (E12.6)\n    D(100000000) -> D[1..100000000]\n"),
+            "line 2: `D(100000000)` holds more values than the limit of 100000 for one field"
+        );
+        assert_eq!(
+            e("card 1 (E12.6)\n    D(99999999999999999999) -> D\n"),
+            "line 2: `D(99999999999999999999)`: dimensions are whole numbers, or one count field such as (NFREQ)"
+        );
+        assert_eq!(
+            e("card 1 (E12.6)\n    D(2,18446744073709551615) -> D\n"),
+            "line 2: `D(2,18446744073709551615)` holds more values than the limit of 100000 for one field"
+        );
+        assert_eq!(
+            e("card 1 (E12.6)\n    D -> D[1..100000000]\n"),
+            "line 2: `[1..100000000]` names more parameters than the limit of 100000 for one field"
+        );
+        assert_eq!(
+            e("card 1 (E12.6)\n    D(2) -> (P Q)[1..60000]\n"),
+            "line 2: `[1..60000]` names more parameters than the limit of 100000 for one field"
+        );
+        assert!(parse_layout("card 1 (6E12.6)\n    D(6) -> D[1..6]\n").is_ok());
+    }
+
+    #[test]
     fn layout_errors_name_the_line() {
         let e = |t: &str| parse_layout(t).unwrap_err().to_string();
         assert_eq!(

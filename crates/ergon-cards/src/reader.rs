@@ -466,6 +466,33 @@ fn located<'a>(
 /// Checks of the whole data set: group digits, times and intervals.
 fn finish(layout: &Layout, set: &mut DataSet) -> Result<(), Box<CardError>> {
     set.title = set.title.trim().to_string();
+    // Every combination of the case lists is a case: their product is held to the limit of
+    // one field too, before `DataSet::cases` lists them.
+    let mut count = 1usize;
+    for list in &set.case_lists {
+        count = count.saturating_mul(list.values.len());
+        if count > MAX_FIELD_VALUES {
+            let card = layout.cards.iter().find(|c| c.number == list.card);
+            let names: Vec<&str> = set.case_lists.iter().map(|l| l.param.as_str()).collect();
+            let why = format!(
+                "the case lists of {} make more than {MAX_FIELD_VALUES} cases, the limit of one data set",
+                names.join(", ")
+            );
+            return Err(match card {
+                Some(card) => card_error(card, set.number, set.first_line, why),
+                None => Box::new(CardError {
+                    card: list.card,
+                    fields: list.param.clone(),
+                    field: None,
+                    line: set.first_line,
+                    columns: None,
+                    why,
+                    help: None,
+                    data_set: set.number,
+                }),
+            });
+        }
+    }
     let located = |set: &DataSet, role: Role| located(layout, set, role);
     for role in [Role::PrintGroups, Role::PlotGroups] {
         let Some((card, fv)) = located(set, role) else {
@@ -738,6 +765,29 @@ group 4 "ALL" states
         assert_eq!(
             read_cards(&layout(), "\n \n").unwrap_err().why,
             "the card file is empty"
+        );
+    }
+
+    #[test]
+    fn a_count_beyond_the_limit_is_refused_before_reading() {
+        let layout =
+            parse_layout("card 1 (I10)\n    N\ncard 2 (E12.6)\n    W(N) cases of W\n").unwrap();
+        let e = read_cards(&layout, " 100000000\n         1.0\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "card 2 (W), field N, columns 1-10 of line 1: N = 100000000 asks for more values of `W` than the limit of 100000 for one field"
+        );
+        let sets = read_cards(&layout, "         2\n         1.0\n         2.0\n").unwrap();
+        assert_eq!(sets[0].case_lists[0].values, vec![1.0, 2.0]);
+        // Two lists of 1000 values make a million cases.
+        let two = parse_layout(
+            "card 1 (2I10)\n    N\n    M\ncard 2 (E12.6)\n    W(N) cases of W\ncard 3 (E12.6)\n    U(M) cases of U\n",
+        )
+        .unwrap();
+        let text = format!("      1000      1000\n{}", "         1.0\n".repeat(2000));
+        assert_eq!(
+            read_cards(&two, &text).unwrap_err().to_string(),
+            "card 3 (U), line 1: the case lists of W, U make more than 100000 cases, the limit of one data set"
         );
     }
 

@@ -333,3 +333,30 @@ fn a_model_without_sweeps_needs_param() {
         stderr(&o)
     );
 }
+
+/// `-j` beyond the limit is refused before any thread is started (it tried to start
+/// 100,000).
+#[test]
+fn too_many_jobs_are_refused() {
+    let dir = scratch("jobs");
+    let model = dir.join("driven.erg");
+    std::fs::write(&model, DRIVEN).unwrap();
+    let out = dir.join("out");
+    let o = ergon(&[
+        "sweep",
+        s(&model),
+        "-o",
+        s(&out),
+        "--param",
+        "w=1,2",
+        "-j",
+        "100000",
+    ]);
+    let err = stderr(&o);
+    assert_ne!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("100000 is more than the limit of 256 worker threads"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}

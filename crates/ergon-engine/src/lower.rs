@@ -177,7 +177,8 @@ pub fn lower_shared(
     for &r in roots {
         // A DAG deeper than any expression (a long `let` chain) is lowered bottom-up first,
         // so that the recursion below meets memoized registers within a few hundred levels.
-        for n in pool.deep_nodes(r, |_, _| true) {
+        let memo = &l.memo;
+        for n in pool.deep_nodes(r, |_, n| !memo.contains_key(&n)) {
             l.is_dynamic(n);
             l.has_frozen_abs(n);
             l.expr(n)?;

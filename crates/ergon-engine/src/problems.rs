@@ -78,3 +78,41 @@ pub fn nlink_hand_written(n: usize, y: &[f64], m_upper: &mut [f64], f: &mut [f64
         f[i] = fi;
     }
 }
+
+/// A chain of `n` equal masses joined by springs, with light damping and a sine force on
+/// the last mass: a family `x[1..n]` whose mass matrix is diagonal and constant. The
+/// model of issue 11's size limits (elaboration and checking linear in `n`).
+pub fn spring_chain(n: usize) -> String {
+    format!(
+        "title \"spring chain\"
+param n = {n}
+param m = 1, k = 100, c = 0.1
+coord x[1..n] = 0, x[1..n]' = 0
+T = 1/2*m*sum(x[i]'^2 for i in 1..n)
+V = 1/2*k*x[1]^2 + 1/2*k*sum((x[i] - x[i-1])^2 for i in 2..n)
+D = 1/2*c*sum(x[i]'^2 for i in 1..n)
+F(x[n]) = sin(t)
+sim stop = 1, print = 0.1
+output x[n]
+"
+    )
+}
+
+/// An oscillator whose energies go through two chains of `n` definitions, each using the
+/// one before: `v(k) = v(k-1)*c + x'` and `p(k) = p(k-1)*c + x` with `c = 1/2`, so that
+/// `v(n) = 2(1 - 2^-n)·x'` and `p(n) = 2(1 - 2^-n)·x`. Each chain is `2n` levels deep in the
+/// DAG (a multiple of a sum by a parameter is not distributed). `T = v(n)·x'/4` and `V =
+/// p(n)·x/2` make it the oscillator `x'' = -2(1 - 2^-n)·x`: with `x(0) = 1`, `x(t) = cos(√2
+/// t)` to within `2^-n`.
+pub fn let_chain(n: usize) -> String {
+    let mut s = String::from("param c = 0.5\ncoord x = 1, x' = 0\nlet v1 = x'\nlet p1 = x\n");
+    for k in 2..=n {
+        let _ = writeln!(s, "let v{k} = v{}*c + x'", k - 1);
+        let _ = writeln!(s, "let p{k} = p{}*c + x", k - 1);
+    }
+    let _ = writeln!(
+        s,
+        "T = 1/4*v{n}*x'\nV = 1/2*p{n}*x\nsim stop = 1, print = 0.25"
+    );
+    s
+}

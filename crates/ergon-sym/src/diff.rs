@@ -150,7 +150,10 @@ impl Pool {
     /// the life of the pool. Differentiating by a non-symbol gives 0 unless `e == x`.
     pub fn diff(&mut self, e: ExprId, x: ExprId) -> ExprId {
         let mx = self.mask(x);
-        for n in self.deep_nodes(e, |p, n| p.mask(n) & mx == mx) {
+        let deep = self.deep_nodes(e, |p, n| {
+            p.mask(n) & mx == mx && !p.diff_memo.contains_key(&(n, x))
+        });
+        for n in deep {
             self.diff_memoized(n, x);
         }
         self.diff_memoized(e, x)
@@ -229,7 +232,9 @@ impl TimeDerivative {
                 .fold(0, |m, &s| m | pool.mask(s));
         }
         let moving = self.moving;
-        for n in pool.deep_nodes(e, |p, n| p.mask(n) & moving != 0) {
+        let memo = &self.memo;
+        let deep = pool.deep_nodes(e, |p, n| p.mask(n) & moving != 0 && !memo.contains_key(&n));
+        for n in deep {
             self.rec(pool, n);
         }
         self.rec(pool, e)

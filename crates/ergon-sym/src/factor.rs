@@ -53,8 +53,10 @@ impl Pool {
         roots
             .iter()
             .map(|&r| {
-                let protected = &fac.protected;
-                let deep = self.deep_nodes(r, |_, n| !protected.get(n.index()).is_some_and(|&p| p));
+                let (protected, memo) = (&fac.protected, &fac.memo);
+                let deep = self.deep_nodes(r, |_, n| {
+                    !protected.get(n.index()).is_some_and(|&p| p) && !memo.contains_key(&n)
+                });
                 for n in deep {
                     self.factor_node(n, &mut fac);
                 }
