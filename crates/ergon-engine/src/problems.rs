@@ -103,7 +103,8 @@ output x[n]
 /// `v(n) = 2(1 - 2^-n)·x'` and `p(n) = 2(1 - 2^-n)·x`. Each chain is `2n` levels deep in the
 /// DAG (a multiple of a sum by a parameter is not distributed). `T = v(n)·x'/4` and `V =
 /// p(n)·x/2` make it the oscillator `x'' = -2(1 - 2^-n)·x`: with `x(0) = 1`, `x(t) = cos(√2
-/// t)` to within `2^-n`.
+/// t)` to within `2^-n`. The output `w = p(n)'`, the time derivative through the chain, is
+/// `2(1 - 2^-n)·x'`.
 pub fn let_chain(n: usize) -> String {
     let mut s = String::from("param c = 0.5\ncoord x = 1, x' = 0\nlet v1 = x'\nlet p1 = x\n");
     for k in 2..=n {
@@ -112,7 +113,7 @@ pub fn let_chain(n: usize) -> String {
     }
     let _ = writeln!(
         s,
-        "T = 1/4*v{n}*x'\nV = 1/2*p{n}*x\nsim stop = 1, print = 0.25"
+        "T = 1/4*v{n}*x'\nV = 1/2*p{n}*x\nsim stop = 1, print = 0.25\noutput x, x', w = p{n}'"
     );
     s
 }

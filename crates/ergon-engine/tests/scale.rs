@@ -38,6 +38,8 @@ fn a_deep_chain_of_definitions_compiles_and_runs_right() {
         // x(t) = cos(√2 t) (the default tolerances: rtol 1e-6).
         let want = (std::f64::consts::SQRT_2 * row[0]).cos();
         assert!((row[1] - want).abs() < 1e-5, "{row:?}");
+        // w = p(n)' = 2·x' (the time derivative of the chain, 4,000 levels deep).
+        assert!((row[3] - 2.0 * row[2]).abs() < 1e-12, "{row:?}");
     }
     assert_eq!(run.rows.last().map(|r| r[0]), Some(1.0));
 }
