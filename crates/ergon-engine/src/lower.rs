@@ -300,9 +300,15 @@ impl Lowerer<'_> {
             return self.push(Inst::Input(slot));
         }
         let k = self.discs.len() as u32;
+        let what = self.pool.display_brief(what).unwrap_or_else(|| {
+            format!(
+                "a term too large to print ({} operations)",
+                self.pool.count_ops(&[what])
+            )
+        });
         self.discs.push(Disc {
             kind,
-            what: self.pool.display(what).to_string(),
+            what,
             sign_term: false,
         });
         self.keys.push(key);

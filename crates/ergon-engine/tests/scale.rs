@@ -72,3 +72,27 @@ fn check_reports_what_compile_and_prepare_report() {
     }
     assert!(n >= 10, "only {n} models reached the engine");
 }
+
+#[test]
+fn terms_whose_tree_is_exponential_compile_and_run() {
+    // 40 definitions, each using the one before twice: 2^40 nodes written out as a tree,
+    // which the messages about a switching term and an event's condition once tried.
+    let mut src = String::from("coord x = 1, x' = 0\nlet a1 = x\n");
+    for k in 2..=40 {
+        src += &format!("let a{k} = sin(a{0}) + cos(a{0})\n", k - 1);
+    }
+    src += "T = 1/2*x'^2\nV = 1/2*x^2\nF(x) = -0.1*sign(1, a40 - 1)\n";
+    src += "when a40 > 1e30: stop \"never\"\nsim stop = 1\n";
+    let loaded = ergon_engine::load(&src).expect("model");
+    assert!(loaded.model.events[0]
+        .what
+        .starts_with("a condition too large to print"));
+    let compiled = ergon_engine::compile(loaded.model, Backend::Interpreter).expect("compile");
+    assert!(compiled
+        .discs()
+        .iter()
+        .any(|d| d.what.starts_with("a term too large to print")));
+    let run = compiled.run(&RunOptions::default()).expect("run");
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    assert_eq!(run.rows.last().map(|r| r[0]), Some(1.0));
+}

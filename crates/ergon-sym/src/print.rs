@@ -51,7 +51,18 @@ impl fmt::Display for DisplayExpr<'_> {
     }
 }
 
+/// The most nodes [`Pool::display_brief`] writes out.
+pub const BRIEF_NODES: u64 = 2_000;
+
 impl Pool {
+    /// `e` as [`display`](Self::display) prints it, for a message, or `None` when the text
+    /// would hold more than [`BRIEF_NODES`] nodes: a DAG whose subexpressions are shared
+    /// prints as a tree that can be exponentially larger than the DAG (40 definitions, each
+    /// using the one before twice, print as 2^40 nodes). Decided in time linear in the DAG.
+    pub fn display_brief(&self, e: ExprId) -> Option<String> {
+        (self.tree_size(&[e]) <= BRIEF_NODES).then(|| self.display(e).to_string())
+    }
+
     /// Plain text in the Ergon language; parsing it back gives the same expression.
     pub fn display(&self, e: ExprId) -> DisplayExpr<'_> {
         DisplayExpr {

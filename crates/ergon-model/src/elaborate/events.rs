@@ -111,7 +111,12 @@ impl Elaborator<'_> {
             condition: c,
             guard,
             action,
-            what: self.pool.display(c).to_string(),
+            what: self.pool.display_brief(c).unwrap_or_else(|| {
+                format!(
+                    "a condition too large to print ({} operations)",
+                    self.pool.count_ops(&[c])
+                )
+            }),
             span,
         })
     }
