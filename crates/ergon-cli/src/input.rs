@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use ergon_deck::Deck;
-use ergon_engine::{Backend, Compiled, EngineError, Loaded};
+use ergon_engine::{Compiled, EngineError, Loaded};
 use ergon_model::ValuesError;
 use ergon_syntax::{Diagnostic, Span};
 
@@ -233,12 +233,4 @@ pub fn load(path: &Path, overrides: &[(String, f64)]) -> Result<(Input, Loaded),
             Err(Exit::INVALID)
         }
     }
-}
-
-/// Load and compile `path` as it is (`ergon check`).
-pub fn compile(path: &Path, backend: Backend) -> Result<(Input, Compiled), Exit> {
-    let (input, loaded) = load(path, &[])?;
-    let compiled =
-        ergon_engine::compile(loaded.model, backend).map_err(|e| input.engine_error(&e))?;
-    Ok((input, compiled))
 }

@@ -55,7 +55,7 @@ pub struct SweepArgs {
     #[command(flatten)]
     times: TimeArgs,
     /// Worker threads (default: one per core).
-    #[arg(short = 'j', long = "jobs", value_name = "N")]
+    #[arg(short = 'j', long = "jobs", value_name = "N", value_parser = crate::parse_jobs)]
     jobs: Option<usize>,
     /// Evaluate with the tape interpreter instead of native code.
     #[arg(long, hide = true)]

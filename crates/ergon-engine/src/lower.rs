@@ -175,6 +175,14 @@ pub fn lower_shared(
     };
     let mut outputs = Vec::with_capacity(roots.len());
     for &r in roots {
+        // A DAG deeper than any expression (a long `let` chain) is lowered bottom-up first,
+        // so that the recursion below meets memoized registers within a few hundred levels.
+        let memo = &l.memo;
+        for n in pool.deep_nodes(r, |_, n| !memo.contains_key(&n)) {
+            l.is_dynamic(n);
+            l.has_frozen_abs(n);
+            l.expr(n)?;
+        }
         outputs.push(l.expr(r)?);
     }
     outputs.extend(l.guards.iter().copied());
@@ -292,9 +300,15 @@ impl Lowerer<'_> {
             return self.push(Inst::Input(slot));
         }
         let k = self.discs.len() as u32;
+        let what = self.pool.display_brief(what).unwrap_or_else(|| {
+            format!(
+                "a term too large to print ({} operations)",
+                self.pool.count_ops(&[what])
+            )
+        });
         self.discs.push(Disc {
             kind,
-            what: self.pool.display(what).to_string(),
+            what,
             sign_term: false,
         });
         self.keys.push(key);

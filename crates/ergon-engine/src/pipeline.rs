@@ -346,6 +346,121 @@ fn cheaper(
     }
 }
 
+/// A mechanics error with the span of the statement or coordinate it is about.
+fn mech_error(model: &Model, error: MechError) -> EngineError {
+    let span = match &error {
+        MechError::NoInertia { coord } => model
+            .coords
+            .iter()
+            .find(|c| &c.name == coord)
+            .map(|c| c.span),
+        MechError::AccelerationInEnergy { statement, .. } => match *statement {
+            "dissipation function" => model.energy_span("D"),
+            "power statement" => model.energy_span("P"),
+            _ => model
+                .energy_span("L")
+                .or(model.energy_span("T"))
+                .or(model.energy_span("V")),
+        },
+        MechError::AccelerationInForce { coord, .. } => model
+            .coords
+            .iter()
+            .position(|c| &c.name == coord)
+            .and_then(|i| model.force_spans.get(i).copied().flatten()),
+        MechError::ForceCount { .. } => None,
+    };
+    EngineError::Mech { error, span }
+}
+
+/// Check a model as [`compile`] and [`Compiled::prepare`] with default options would, with
+/// every error they would give, but without deriving and compiling the equations when no
+/// `init` statement needs them solved: the mechanics are checked by [`ergon_mech::check`],
+/// in time linear in the model, where the equations hold an `n × n` mass matrix (`ergon
+/// check` of a chain of 100,000 masses). A model with `init` statements or constraints is
+/// compiled, so that its initial point is solved (or made consistent) as a run would.
+pub fn check(mut model: Model) -> Result<(), EngineError> {
+    // A constrained start is made consistent by Newton's method on the compiled constraints.
+    if !model.inits.is_empty() || !model.constraints.is_empty() {
+        let compiled = compile(model, Backend::Interpreter)?;
+        return compiled.prepare(&RunOptions::default()).map(|_| ());
+    }
+    substitute_inputs(&mut model);
+    let (energies, forces) = (model.energies.clone(), model.forces.clone());
+    let system = lagrangian_system(&mut model, &energies, &forces);
+    ergon_mech::check(&mut model.pool, &system).map_err(|e| mech_error(&model, e))?;
+    let opts = RunOptions::default();
+    let values = model.values(&opts.overrides)?;
+    let sim = model.sim_values(&values.params)?;
+    settings(&model, &opts, &sim).map(|_| ())
+}
+
+/// The method and solver settings of a run of `model` with `opts`, checked.
+fn settings(
+    model: &Model,
+    opts: &RunOptions,
+    sim: &SimValues,
+) -> Result<(Method, Settings), EngineError> {
+    let (name, span) = match &opts.method {
+        Some(m) => (m.clone(), None),
+        None => match &model.sim.method {
+            Some((m, s)) => (m.clone(), Some(*s)),
+            None => ("dopri5".to_string(), None),
+        },
+    };
+    let method = Method::from_name(&name).ok_or(EngineError::UnknownMethod { name, span })?;
+    if let Some(e) = &opts.error {
+        if !["mixed", "rel", "abs"].contains(&e.as_str()) {
+            return Err(ValuesError::BadSetting {
+                message: format!("unknown error measure `{e}`: use mixed, rel or abs"),
+                span: None,
+                setting: Some("error"),
+            }
+            .into());
+        }
+    }
+    // Flags are checked as the model's own settings are (ergon_model::check_setting).
+    let rtol = opts.rtol.unwrap_or(sim.rtol);
+    let atol = opts.atol.unwrap_or(sim.atol);
+    let flags = [
+        ("rtol", opts.rtol),
+        ("atol", opts.atol),
+        ("nmax", opts.nmax),
+    ];
+    for (name, v) in flags {
+        if let Some(v) = v {
+            ergon_model::check_setting(name, v).map_err(|message| ValuesError::BadSetting {
+                message,
+                span: None,
+                setting: Some(name),
+            })?;
+        }
+    }
+    let settings = Settings {
+        t0: sim.start,
+        t1: sim.stop,
+        print_interval: sim.print,
+        method,
+        rtol,
+        atol,
+        norm: match opts
+            .error
+            .as_deref()
+            .unwrap_or(if opts.rtol.is_some() || opts.atol.is_some() {
+                "mixed"
+            } else {
+                sim.error.as_str()
+            }) {
+            "rel" => ErrorNorm::Rel,
+            "abs" => ErrorNorm::Abs,
+            _ => ErrorNorm::Mixed,
+        },
+        fixed_step: sim.step,
+        nmax: opts.nmax.or(sim.nmax).map(|x| x as u32),
+        ..Settings::default()
+    };
+    Ok((method, settings))
+}
+
 /// Derive and compile a model.
 pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineError> {
     let symbolic = substitute_inputs(&mut model);
@@ -354,30 +469,7 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
     let constrained = !model.constraints.is_empty();
     let equations =
         ergon_mech::derive_checked(&mut model.pool, &system, Gradients::Reverse, !constrained)
-            .map_err(|error| {
-                let span = match &error {
-                    MechError::NoInertia { coord } => model
-                        .coords
-                        .iter()
-                        .find(|c| &c.name == coord)
-                        .map(|c| c.span),
-                    MechError::AccelerationInEnergy { statement, .. } => match *statement {
-                        "dissipation function" => model.energy_span("D"),
-                        "power statement" => model.energy_span("P"),
-                        _ => model
-                            .energy_span("L")
-                            .or(model.energy_span("T"))
-                            .or(model.energy_span("V")),
-                    },
-                    MechError::AccelerationInForce { coord, .. } => model
-                        .coords
-                        .iter()
-                        .position(|c| &c.name == coord)
-                        .and_then(|i| model.force_spans.get(i).copied().flatten()),
-                    MechError::ForceCount { .. } => None,
-                };
-                EngineError::Mech { error, span }
-            })?;
+            .map_err(|e| mech_error(&model, e))?;
     // The same equations by forward differentiation, and the form with the smaller factored
     // program is compiled (see `ergon_mech::Gradients`); `equations` keep its derived form.
     let forward =
@@ -700,63 +792,7 @@ impl Compiled {
                 .solve(&self.model, &opts.overrides, sim.start, &mut values)?;
         }
         let notes = self.make_consistent(sim.start, &mut values)?;
-        let (name, span) = match &opts.method {
-            Some(m) => (m.clone(), None),
-            None => match &self.model.sim.method {
-                Some((m, s)) => (m.clone(), Some(*s)),
-                None => ("dopri5".to_string(), None),
-            },
-        };
-        let method = Method::from_name(&name).ok_or(EngineError::UnknownMethod { name, span })?;
-        if let Some(e) = &opts.error {
-            if !["mixed", "rel", "abs"].contains(&e.as_str()) {
-                return Err(ValuesError::BadSetting {
-                    message: format!("unknown error measure `{e}`: use mixed, rel or abs"),
-                    span: None,
-                    setting: Some("error"),
-                }
-                .into());
-            }
-        }
-        // Flags are checked as the model's own settings are (ergon_model::check_setting).
-        let rtol = opts.rtol.unwrap_or(sim.rtol);
-        let atol = opts.atol.unwrap_or(sim.atol);
-        let flags = [
-            ("rtol", opts.rtol),
-            ("atol", opts.atol),
-            ("nmax", opts.nmax),
-        ];
-        for (name, v) in flags {
-            if let Some(v) = v {
-                ergon_model::check_setting(name, v).map_err(|message| ValuesError::BadSetting {
-                    message,
-                    span: None,
-                    setting: Some(name),
-                })?;
-            }
-        }
-        let settings = Settings {
-            t0: sim.start,
-            t1: sim.stop,
-            print_interval: sim.print,
-            method,
-            rtol,
-            atol,
-            norm: match opts.error.as_deref().unwrap_or(
-                if opts.rtol.is_some() || opts.atol.is_some() {
-                    "mixed"
-                } else {
-                    sim.error.as_str()
-                },
-            ) {
-                "rel" => ErrorNorm::Rel,
-                "abs" => ErrorNorm::Abs,
-                _ => ErrorNorm::Mixed,
-            },
-            fixed_step: sim.step,
-            nmax: opts.nmax.or(sim.nmax).map(|x| x as u32),
-            ..Settings::default()
-        };
+        let (method, settings) = settings(&self.model, opts, &sim)?;
         Ok((values, sim, method, settings, notes))
     }
 
