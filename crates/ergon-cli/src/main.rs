@@ -5,6 +5,7 @@
 mod card_output;
 mod cards;
 mod emit;
+mod event_log;
 mod input;
 mod linearize;
 mod params;
@@ -106,9 +107,13 @@ struct RunArgs {
     /// Do not print the table (CSV and plot are still written).
     #[arg(short, long)]
     quiet: bool,
-    /// Print solver statistics to stderr.
+    /// Print solver statistics to stderr (with how often each event fired).
     #[arg(long)]
     stats: bool,
+    /// Write every event that fired to this file: time, event, the line of its `when`,
+    /// action and the values set.
+    #[arg(long, value_name = "FILE.csv")]
+    events: Option<PathBuf>,
     /// Evaluate with the tape interpreter instead of native code.
     #[arg(long, hide = true)]
     interpret: bool,

@@ -117,8 +117,17 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
             ));
         }
         eprintln!("{line}");
+        for l in crate::event_log::count_lines(&run, &compiled, &input) {
+            eprintln!("{l}");
+        }
     }
     let mut code = 0;
+    if let Some(path) = &args.events {
+        if let Err(e) = crate::event_log::write_event_log(path, &run, &compiled, &input) {
+            report_error(&format!("cannot write `{}`: {e}", path.display()));
+            code = 1;
+        }
+    }
     if let Some(out) = &args.output {
         let written = match &run.failure {
             None => ergon_output::write_csv(out, &table),

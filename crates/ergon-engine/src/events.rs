@@ -32,6 +32,16 @@ enum Action {
     Set(Vec<(usize, usize)>),
 }
 
+impl Action {
+    fn word(&self) -> &'static str {
+        match self {
+            Action::Stop { .. } => "stop",
+            Action::Warn { .. } => "warn",
+            Action::Set(_) => "set",
+        }
+    }
+}
+
 /// The compiled events of a model, shared by every system made from it.
 pub(crate) struct EventCode {
     program: Program,
@@ -39,6 +49,8 @@ pub(crate) struct EventCode {
     actions: Vec<Action>,
     /// The conditions as the user reads them.
     pub what: Vec<String>,
+    /// The names of the state components, `[q, q', s]`, for the event log.
+    names: Vec<String>,
     /// Inputs: `1 + 2n + ns` state slots, then the parameters.
     param_base: usize,
 }
@@ -99,6 +111,7 @@ impl EventCode {
             jit,
             actions,
             what: model.events.iter().map(|e| e.what.clone()).collect(),
+            names: model.state_names(),
             param_base,
         }))
     }
@@ -117,11 +130,33 @@ pub(crate) struct EventPart {
     outputs: Vec<f64>,
     /// Whether each condition held at the last event check.
     holds: Vec<bool>,
+    /// Where each guard's zero is, in its switching quantity: 0, except for an event whose
+    /// own reset left its condition barely true with the motion about to make it false (a
+    /// ball reset just below the floor, rising): it counts as false from there, and fires
+    /// again when the quantity passes the value it had after the reset.
+    offset: Vec<f64>,
     initialized: bool,
+    /// Every firing, in order, for the event log.
+    pub log: Vec<EventRecord>,
+    /// How many times each event fired.
+    pub counts: Vec<u64>,
     /// The time and message of the stop that ended the run.
     pub stopped: Option<(f64, String)>,
     /// The `warn` events that fired: per event, the first time, its message and how often.
     pub warnings: Vec<Warning>,
+}
+
+/// One firing of an event, for the event log (`ergon run --events FILE.csv`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventRecord {
+    /// When it fired.
+    pub t: f64,
+    /// Which event (index in the model's events, `Model::events`).
+    pub event: usize,
+    /// `stop`, `warn` or `set`.
+    pub action: &'static str,
+    /// The values a `set` assigned, by name (`y'`), in the order written.
+    pub values: Vec<(String, f64)>,
 }
 
 /// A `warn` event that fired during a run.
@@ -149,7 +184,10 @@ impl EventPart {
         EventPart {
             outputs: vec![0.0; code.program.outputs.len()],
             holds: vec![false; code.len()],
+            offset: vec![0.0; code.len()],
             initialized: false,
+            log: Vec::new(),
+            counts: vec![0; code.len()],
             stopped: None,
             warnings: Vec::new(),
             eval,
@@ -179,8 +217,10 @@ impl EventPart {
     pub fn guards(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
         self.eval(t, y);
         let ne = self.len();
-        for ((g, &q), &holds) in g.iter_mut().zip(&self.outputs[ne..2 * ne]).zip(&self.holds) {
-            *g = if holds { q } else { -q };
+        let quantities = &self.outputs[ne..2 * ne];
+        for (k, (g, &q)) in g.iter_mut().zip(quantities).enumerate() {
+            let d = q - self.offset[k];
+            *g = if self.holds[k] { d } else { -d };
         }
     }
 
@@ -198,25 +238,44 @@ impl EventPart {
         self.eval(t, y);
         for k in 0..self.len() {
             self.holds[k] = self.outputs[k] != 0.0;
+            self.offset[k] = 0.0;
         }
     }
 
     /// Acts on the events whose condition became true at `(t, y)` (every condition that
     /// holds, with `initial`: the start counts as an edge). A stop ends the check and returns
     /// true; resets are computed from the values before any of them is applied, and
-    /// written into `y`.
-    pub fn fire(&mut self, t: f64, y: &mut [f64], initial: bool) -> bool {
+    /// written into `y`. `rate(t, y, dy)` gives the state's derivative (false when it
+    /// cannot): after its own reset, an event whose condition still holds but is moving
+    /// towards false (the ball just below the floor, rising) is re-armed as false.
+    pub fn fire(
+        &mut self,
+        t: f64,
+        y: &mut [f64],
+        initial: bool,
+        rate: &mut dyn FnMut(f64, &[f64], &mut [f64]) -> bool,
+    ) -> bool {
         self.initialized = true;
         self.eval(t, y);
         let mut sets: Vec<(usize, f64)> = Vec::new();
+        let mut reset_by_own: Vec<usize> = Vec::new();
         for k in 0..self.len() {
             let now = self.outputs[k] != 0.0;
             let rose = now && (initial || !self.holds[k]);
             self.holds[k] = now;
+            self.offset[k] = 0.0;
             if !rose {
                 continue;
             }
-            match &self.code.actions[k] {
+            self.counts[k] += 1;
+            let action = &self.code.actions[k];
+            let mut record = EventRecord {
+                t,
+                event: k,
+                action: action.word(),
+                values: Vec::new(),
+            };
+            match action {
                 Action::Stop { pieces, first } => {
                     let count = pieces
                         .iter()
@@ -224,10 +283,17 @@ impl EventPart {
                         .count();
                     let message = render_message(pieces, &self.outputs[*first..first + count]);
                     self.stopped = Some((t, message));
+                    self.log.push(record);
                     return true;
                 }
                 Action::Set(pairs) => {
-                    sets.extend(pairs.iter().map(|&(i, o)| (i, self.outputs[o])));
+                    for &(i, o) in pairs {
+                        sets.push((i, self.outputs[o]));
+                        record
+                            .values
+                            .push((self.code.names[i].clone(), self.outputs[o]));
+                    }
+                    reset_by_own.push(k);
                 }
                 Action::Warn { pieces, first } => {
                     match self.warnings.iter_mut().find(|w| w.event == k) {
@@ -249,6 +315,7 @@ impl EventPart {
                     }
                 }
             }
+            self.log.push(record);
         }
         if !sets.is_empty() {
             for (i, v) in sets {
@@ -256,7 +323,49 @@ impl EventPart {
             }
             // A reset may change a condition; that is not an edge.
             self.rearm(t, y);
+            self.rearm_own(t, y, &reset_by_own, rate);
         }
         false
+    }
+
+    /// The events in `own` reset the state at `(t, y)`; those whose condition still holds
+    /// there while the motion takes it to false count as false from here (see `offset`).
+    /// The direction is that of the switching quantity a small step along the motion.
+    fn rearm_own(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        own: &[usize],
+        rate: &mut dyn FnMut(f64, &[f64], &mut [f64]) -> bool,
+    ) {
+        let ne = self.len();
+        let still: Vec<(usize, f64)> = own
+            .iter()
+            .filter(|&&k| self.holds[k])
+            .map(|&k| (k, self.outputs[ne + k]))
+            .collect();
+        if still.is_empty() {
+            return;
+        }
+        let mut dy = vec![0.0; y.len()];
+        if !rate(t, y, &mut dy) {
+            return;
+        }
+        let scale = y.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+        let rates = dy.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if !(rates > 0.0 && rates.is_finite()) {
+            return;
+        }
+        // A step that moves the state by about 1e-8 of its size: far above rounding, far
+        // below anything the motion does in it.
+        let dt = 1e-8 * scale / rates;
+        let ahead: Vec<f64> = y.iter().zip(&dy).map(|(v, d)| v + dt * d).collect();
+        self.eval(t + dt, &ahead);
+        for (k, q0) in still {
+            if self.outputs[ne + k] < q0 {
+                self.holds[k] = false;
+                self.offset[k] = q0;
+            }
+        }
     }
 }

@@ -22,7 +22,7 @@ mod printing;
 pub mod problems;
 mod system;
 
-pub use events::Warning;
+pub use events::{EventRecord, Warning};
 pub use linearize::{Linearization, Oscillation};
 pub use pipeline::{
     compile, lagrangian_system, load, load_module, load_module_with, load_with, Backend, Compiled,

@@ -503,6 +503,8 @@ pub enum FailureKind {
     TooManySteps,
     /// A switch chattered without the solution moving on.
     Chattering,
+    /// The resets of an event accumulate before a finite limit time (Zeno behaviour).
+    Zeno,
     /// The settings could not describe a run.
     InvalidSettings,
 }
@@ -527,6 +529,11 @@ pub struct Run {
     pub stopped: Option<(f64, String)>,
     /// The `warn` events that fired (the run went on).
     pub warnings: Vec<crate::Warning>,
+    /// Every event that fired, in order (the event log).
+    pub events: Vec<crate::EventRecord>,
+    /// How many times each of the model's events fired (`Model::events` order; empty
+    /// without events).
+    pub event_counts: Vec<u64>,
 }
 
 impl Compiled {
@@ -762,6 +769,8 @@ impl Compiled {
         let failure = result.err().map(|e| self.describe_failure(&e, &mut sys));
         let stopped = sys.stopped().cloned();
         let warnings = sys.warnings().to_vec();
+        let events = sys.event_log().to_vec();
+        let event_counts = sys.event_counts().to_vec();
         Run {
             columns,
             rows,
@@ -771,6 +780,8 @@ impl Compiled {
             failure,
             stopped,
             warnings,
+            events,
+            event_counts,
         }
     }
 
@@ -823,6 +834,22 @@ impl Compiled {
                     state(y)
                 ),
                 FailureKind::Chattering,
+            ),
+            IntegrationError::Zeno {
+                t,
+                y,
+                guard,
+                limit,
+                count,
+                ratio,
+            } => (
+                *t,
+                format!(
+                    "the resets of `when {}` accumulate: {count} so far, each interval {ratio:.3} of the one before, so infinitely many would come before t = {limit} (Zeno behaviour); the run ends at the last one, t = {t} ({}). A body that should come to rest needs a resting condition or a contact force (see \"Events\" in docs/language.md)",
+                    sys.guard_name(*guard),
+                    state(y)
+                ),
+                FailureKind::Zeno,
             ),
             IntegrationError::InvalidSettings(msg) => {
                 (f64::NAN, msg.clone(), FailureKind::InvalidSettings)

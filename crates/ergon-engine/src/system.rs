@@ -191,12 +191,33 @@ impl MechSystem {
     /// Acts on the events whose conditions hold at the initial point (they fire at the
     /// start): resets change `y`; returns [`Flow::Stop`] for a stop.
     pub fn initial_events(&mut self, t: f64, y: &mut [f64]) -> Flow {
-        let stop = self.events.as_mut().is_some_and(|ev| ev.fire(t, y, true));
-        if stop {
+        if self.fire_events(t, y, true) {
             Flow::Stop
         } else {
             Flow::Continue
         }
+    }
+
+    /// [`EventPart::fire`] with this system's own motion for the re-arming of resets.
+    fn fire_events(&mut self, t: f64, y: &mut [f64], initial: bool) -> bool {
+        let Some(mut ev) = self.events.take() else {
+            return false;
+        };
+        let stop = ev.fire(t, y, initial, &mut |t, y, dy| {
+            self.update_modes(t, y).is_ok() && self.rhs(t, y, dy).is_ok()
+        });
+        self.events = Some(ev);
+        stop
+    }
+
+    /// Every event that fired in the last run, in order.
+    pub fn event_log(&self) -> &[crate::EventRecord] {
+        self.events.as_ref().map_or(&[], |e| &e.log)
+    }
+
+    /// How many times each event fired in the last run (empty without events).
+    pub fn event_counts(&self) -> &[u64] {
+        self.events.as_ref().map_or(&[], |e| &e.counts)
     }
 
     /// Sets the dynamics program's inputs to `(t, y)`; true when its outputs are already
@@ -644,12 +665,12 @@ impl OdeSystem for MechSystem {
     }
 
     fn after_switch(&mut self, t: f64, y: &mut [f64]) -> Result<Flow, SystemError> {
-        if let Some(ev) = self.events.as_mut() {
-            if ev.fire(t, y, false) {
-                return Ok(Flow::Stop);
-            }
-        }
+        // Sticking first: a velocity that sticks here is exactly 0 when the events look at
+        // it, so `when x' >= 0 and x' <= 0` fires as the coordinate sticks.
         self.stiction_after_switch(t, y)?;
+        if self.fire_events(t, y, false) {
+            return Ok(Flow::Stop);
+        }
         Ok(Flow::Continue)
     }
 

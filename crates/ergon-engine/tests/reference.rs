@@ -80,8 +80,13 @@ fn sawtooth_forced_oscillator() {
 #[test]
 fn every_method_agrees_on_sample2() {
     let (header, rows) = reference("sample2");
+    // dopri5 chooses its steps by the error control alone and prints from its continuous
+    // extension: at rtol 1e-8 its global error at the print times is 1.04e-6 (209 steps).
+    // Landing on every print time of 0.25 instead (217 steps) gave 9.2e-7, so this is the
+    // integration's error at that tolerance, not the dense output's; the 1e-6 that passed
+    // before held only because the 0.01 print interval forced 409 steps.
     for (method, tol) in [
-        ("dopri5", 1e-6),
+        ("dopri5", 2e-6),
         ("dop853", 1e-6),
         ("rk4", 1e-3),
         ("leans3", 1e-4),

@@ -1,7 +1,9 @@
 //! `integrate`: print-time landing, step control, switch handling and the `auto` change of
 //! method, around the step engines (explicit RK or RODAS4).
 
+mod print;
 mod switch;
+mod zeno;
 
 use crate::control::{max_ratio, modern_factor, rms_ratio, tolerances, Predictive};
 use crate::error::IntegrationError;
@@ -12,6 +14,9 @@ use crate::settings::{Flow, Settings, Stats};
 use crate::stepper::Stepper;
 use crate::stiffness::StiffnessTest;
 use crate::system::{OdeSystem, SystemError};
+
+use print::Schedule;
+use zeno::ZenoWatch;
 
 /// A step within this fraction of the remaining distance is stretched to land exactly,
 /// so rounding never leaves a sliver step before a print time.
@@ -27,6 +32,13 @@ pub type Observer<'a> = dyn FnMut(f64, &[f64], Option<&[f64]>) -> Flow + 'a;
 /// the method already has it, the derivative `f(t, y)` in the current modes (`None` where it
 /// would cost an evaluation). The observer may stop the run early by returning
 /// [`Flow::Stop`].
+///
+/// With an adaptive method that has a continuous extension of its own order class
+/// (Dormand–Prince 5(4), and `auto` while it runs it), the steps are chosen by the error
+/// control alone and the print times are read off each step's continuous extension, so the
+/// print interval changes neither the steps nor where switches and events are found. The
+/// other methods land a step on every print time (the LEANS methods' NMAX is relative to
+/// the print interval; RODAS4's dense output is of order 3 only).
 pub fn integrate(
     sys: &mut dyn OdeSystem,
     y0: &[f64],
@@ -86,6 +98,7 @@ fn start<'a>(
     let stiffness =
         (s.method == Method::Auto && control == Control::Modern).then(StiffnessTest::default);
     let ng = sys.n_guards();
+    let sched = Schedule::new(s);
     Ok(Run {
         sys,
         s,
@@ -108,39 +121,10 @@ fn start<'a>(
         last_switch: f64::NEG_INFINITY,
         small_switches: 0,
         stopped: false,
+        halted: false,
+        sched,
+        zeno: ZenoWatch::new(ng),
     })
-}
-
-/// The print times t0 + k·P, with t1 standing in for the first one that reaches it.
-struct Schedule {
-    t0: f64,
-    t1: f64,
-    p: f64,
-    k: u64,
-    done: bool,
-}
-
-impl Schedule {
-    fn current(&self) -> f64 {
-        if self.k == 0 {
-            return self.t0;
-        }
-        let tk = self.t0 + self.k as f64 * self.p;
-        let slack = 1e-9 * self.p + 4.0 * f64::EPSILON * self.t1.abs();
-        if tk >= self.t1 - slack {
-            self.t1
-        } else {
-            tk
-        }
-    }
-
-    fn advance(&mut self) {
-        if self.current() == self.t1 {
-            self.done = true;
-        } else {
-            self.k += 1;
-        }
-    }
 }
 
 struct Run<'a> {
@@ -170,27 +154,34 @@ struct Run<'a> {
     small_switches: u32,
     /// An event ended the run at `t`.
     stopped: bool,
+    /// The observer asked to stop (from a print inside a step).
+    halted: bool,
+    /// The print times still to come.
+    sched: Schedule,
+    /// Resets that accumulate towards a limit time (Zeno behaviour).
+    zeno: ZenoWatch,
 }
 
 impl Run<'_> {
     fn go(&mut self, observer: &mut Observer<'_>) -> Result<(), IntegrationError> {
-        let s = self.s;
         self.sys
             .update_modes(self.t, &self.y)
             .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
         self.eval_guards_cur()?;
-        let mut sched = Schedule {
-            t0: s.t0,
-            t1: s.t1,
-            p: s.print_interval,
-            k: 0,
-            done: false,
-        };
         self.h_prop = self.initial_step()?;
         loop {
-            let target = sched.current();
-            while self.t < target && !self.stopped {
-                self.attempt(target)?;
+            // Steps run to the next print time, or with dense printing to the end of the
+            // run while the rows inside each step are printed from its extension.
+            while self.t < self.sched.current() && !self.stopped && !self.halted {
+                let target = if self.prints_dense() {
+                    self.s.t1
+                } else {
+                    self.sched.current()
+                };
+                self.attempt(target, observer)?;
+            }
+            if self.halted {
+                break;
             }
             // f(t, y) when the step engine already holds it (the first stage of the next
             // step of an FSAL method), so the observer need not evaluate the model again.
@@ -202,12 +193,18 @@ impl Run<'_> {
                 self.stats.stopped_at = Some(self.t);
                 break;
             }
-            sched.advance();
-            if sched.done {
+            self.sched.advance();
+            if self.sched.done {
                 break;
             }
         }
         Ok(())
+    }
+
+    /// Whether the rows are printed from the continuous extension of the steps (the
+    /// steps then ignore the print times): an adaptive explicit method with one.
+    fn prints_dense(&self) -> bool {
+        self.control == Control::Modern && self.stepper.explicit().is_some_and(|rk| rk.has_dense())
     }
 
     /// The statistics so far, with the evaluation counts of the engines used.
@@ -313,7 +310,11 @@ impl Run<'_> {
 
     /// One step attempt towards `target`: accepted (t advances, possibly only to a switch)
     /// or rejected (the proposal shrinks).
-    fn attempt(&mut self, target: f64) -> Result<(), IntegrationError> {
+    fn attempt(
+        &mut self,
+        target: f64,
+        observer: &mut Observer<'_>,
+    ) -> Result<(), IntegrationError> {
         let attempts = self.stats.steps + self.stats.rejected;
         if attempts >= self.s.max_steps as u64 {
             return Err(IntegrationError::TooManySteps {
@@ -339,8 +340,11 @@ impl Run<'_> {
         }
         self.stats.steps += 1;
         let t_end = if landing { target } else { self.t + h };
-        if !self.g_cur.is_empty() && self.check_switch(t_end)? {
+        if !self.g_cur.is_empty() && self.check_switch(t_end, observer)? {
             return Ok(());
+        }
+        if self.prints_dense() {
+            self.print_inside(t_end - self.t, t_end, observer);
         }
         // Read before `advance` overwrites the first stage.
         let stiff = match (self.stiffness.as_mut(), self.stepper.explicit()) {

@@ -57,6 +57,28 @@ pub enum IntegrationError {
         /// Index of the guard that switched last.
         guard: usize,
     },
+    /// Resets at the crossings of a guard come ever closer together, shrinking
+    /// geometrically, so that infinitely many would happen before a finite limit time (Zeno
+    /// behaviour: a ball bouncing ever lower). The run ends at the last reset, just before
+    /// the limit.
+    #[error(
+        "at t = {t}: the resets at guard {guard} accumulate at t = {limit} ({count} so far, \
+         each interval {ratio:.3} of the one before)"
+    )]
+    Zeno {
+        /// Time of the last reset.
+        t: f64,
+        /// State after it.
+        y: Vec<f64>,
+        /// The guard whose crossings reset the state.
+        guard: usize,
+        /// The extrapolated time at which the resets accumulate.
+        limit: f64,
+        /// Resets so far.
+        count: u64,
+        /// The last ratio of consecutive intervals.
+        ratio: f64,
+    },
     /// The settings cannot describe a run (non-positive print interval, t1 <= t0, ...).
     #[error("invalid integration settings: {0}")]
     InvalidSettings(String),

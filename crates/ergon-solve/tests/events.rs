@@ -157,6 +157,6 @@ fn a_stop_event_ends_the_run_at_the_crossing_with_the_rows_so_far() {
     assert_eq!(times.len(), 7, "{times:?}");
     let (t_last, h_last) = *times.last().unwrap();
     assert_eq!(t_last, at);
-    assert!((h_last - 0.5).abs() < 1e-9);
+    assert!((h_last - 0.5).abs() < 1e-9, "{h_last}");
     assert!(ball.bounces.is_empty());
 }

@@ -1,6 +1,6 @@
 //! Handling a guard crossing found after an accepted step.
 
-use super::Run;
+use super::{Observer, Run};
 use crate::error::IntegrationError;
 use crate::rk::eval_rhs;
 use crate::settings::Flow;
@@ -10,12 +10,22 @@ use crate::system::OdeSystem;
 /// Switches that advance time by less than this fraction of the run count as chattering.
 const CHATTER_ADVANCE: f64 = 1e-9;
 const CHATTER_COUNT: u32 = 100;
+/// Width of the final bracket of a crossing, relative to the step: located on the
+/// continuous extension, and on true steps.
+const DENSE_TOL: f64 = 1e-11;
+const STEPS_TOL: f64 = 1e-9;
 
 impl Run<'_> {
-    /// After an accepted step to `t_end`: if a guard went negative, locates the earliest
-    /// crossing, moves the state to the right end of its bracket and re-derives the modes.
-    /// Returns true when a switch was made (the state is then already committed).
-    pub(super) fn check_switch(&mut self, t_end: f64) -> Result<bool, IntegrationError> {
+    /// After an accepted step to `t_end`: if a guard went negative, at the end of the step
+    /// or inside it (on the continuous extension), locates the earliest crossing, prints the
+    /// rows due before it (dense printing), moves the state to the right end of its bracket
+    /// and re-derives the modes. Returns true when a switch was made (the state is then
+    /// already committed).
+    pub(super) fn check_switch(
+        &mut self,
+        t_end: f64,
+        observer: &mut Observer<'_>,
+    ) -> Result<bool, IntegrationError> {
         self.sys
             .guards(t_end, self.stepper.y_new(), &mut self.g_new)
             .map_err(|e| IntegrationError::system(t_end, self.stepper.y_new(), e))?;
@@ -24,14 +34,28 @@ impl Run<'_> {
             .iter()
             .zip(&self.g_new)
             .any(|(&a, &b)| a >= 0.0 && b < 0.0);
-        if !crossed {
+        let dense = self.stepper.explicit().is_some_and(|rk| rk.has_dense());
+        // A guard that is >= 0 at both ends may still have gone below zero inside the step
+        // (a ball's whole flight within one step): its values inside are looked at too.
+        let inside = match (crossed, dense) {
+            (true, _) | (false, false) => None,
+            (false, true) => self.crossing_inside(t_end)?,
+        };
+        if !crossed && inside.is_none() {
             return Ok(false);
         }
         let (t0, h) = (self.t, t_end - self.t);
-        let tol = (1e-12 * t0.abs().max(1.0)).max(1e-9 * h);
-        let dense = self.stepper.explicit().is_some_and(|rk| rk.has_dense());
+        // On the extension a trial point costs guard evaluations only, so the crossing is
+        // pinned down to a hundredth of what a trial step costs on true steps (the steps
+        // of dense printing are long: an event's time must not depend on them).
+        let rel = if dense { DENSE_TOL } else { STEPS_TOL };
+        let tol = (1e-12 * t0.abs().max(1.0)).max(rel * h);
         let located = if dense {
-            self.locate_on_dense(t_end, tol)?
+            let (t_right, g_right) = match inside {
+                Some((t, g)) => (t, g),
+                None => (t_end, self.g_new.clone()),
+            };
+            self.locate_on_dense(t_end, t_right, &g_right, tol, observer)?
         } else {
             self.locate_on_steps(t_end, tol)?
         };
@@ -63,6 +87,16 @@ impl Run<'_> {
             self.sys
                 .update_modes(self.t, &self.y)
                 .map_err(|e| IntegrationError::system(self.t, &self.y, e))?;
+            if let Some(z) = self.zeno.reset(cross.guard, self.t, self.s.t1 - self.s.t0) {
+                return Err(IntegrationError::Zeno {
+                    t: self.t,
+                    y: self.y.clone(),
+                    guard: cross.guard,
+                    limit: z.limit,
+                    count: z.count,
+                    ratio: z.ratio,
+                });
+            }
         }
         self.eval_guards_cur()?;
         self.stats.switches += 1;
@@ -82,15 +116,81 @@ impl Run<'_> {
         Ok(true)
     }
 
-    /// Locates the crossing on the step's own continuous extension and leaves the
-    /// interpolated state there in `y_new`. The extension is of the order of the error
-    /// estimate, so the switch state is as accurate as the step itself, and it costs
-    /// guard evaluations only: no step is taken again. The step was taken in the modes of
-    /// its start, so its stages, and the extension, are smooth across the crossing.
+    /// For a step whose guards are all >= 0 at both ends: the earliest point found inside
+    /// it, on its continuous extension, where a guard that was >= 0 at the start is < 0,
+    /// with the guards there. The extension is sampled at a quarter, a half and three
+    /// quarters of the step, and where a guard's smallest sample lies between two larger
+    /// ones, at the vertex of the parabola through the three when it dips below zero: a
+    /// guard that goes below zero and back within a quarter of a step has a sharp minimum
+    /// that the parabola sees. Costs three guard evaluations a step, no right-hand side.
+    fn crossing_inside(&mut self, t_end: f64) -> Result<Option<(f64, Vec<f64>)>, IntegrationError> {
+        let (t0, h) = (self.t, t_end - self.t);
+        let Some(rk) = self.stepper.explicit() else {
+            return Ok(None);
+        };
+        let ng = self.g_cur.len();
+        let mut y = vec![0.0; self.y.len()];
+        let thetas = [0.0, 0.25, 0.5, 0.75, 1.0];
+        let mut values = vec![self.g_cur.clone()];
+        let g_start = &self.g_cur;
+        let crossing = |g: &[f64]| g_start.iter().zip(g).any(|(&a, &v)| a >= 0.0 && v < 0.0);
+        let mut g = vec![0.0; ng];
+        for &theta in &thetas[1..4] {
+            let t = t0 + theta * h;
+            rk.dense(&self.y, h, theta, &mut y);
+            self.sys
+                .guards(t, &y, &mut g)
+                .map_err(|e| IntegrationError::system(t, &y, e))?;
+            if crossing(&g) {
+                return Ok(Some((t, g)));
+            }
+            values.push(g.clone());
+        }
+        values.push(self.g_new.clone());
+        let mut best: Option<f64> = None;
+        for j in (0..ng).filter(|&j| g_start[j] >= 0.0) {
+            let i = (1..4)
+                .min_by(|&a, &b| values[a][j].total_cmp(&values[b][j]))
+                .expect("three samples");
+            let (a, b, c) = (values[i - 1][j], values[i][j], values[i + 1][j]);
+            let curv = a - 2.0 * b + c;
+            if !(b <= a && b <= c && curv > 0.0) {
+                continue;
+            }
+            // Vertex of the parabola through the three samples, in units of the spacing.
+            let u = 0.5 * (a - c) / curv;
+            let vertex = b - 0.25 * (a - c) * u;
+            if vertex < 0.0 {
+                let theta = thetas[i] + 0.25 * u.clamp(-1.0, 1.0);
+                best = Some(best.map_or(theta, |b: f64| b.min(theta)));
+            }
+        }
+        let Some(theta) = best else {
+            return Ok(None);
+        };
+        let t = t0 + theta * h;
+        rk.dense(&self.y, h, theta, &mut y);
+        self.sys
+            .guards(t, &y, &mut g)
+            .map_err(|e| IntegrationError::system(t, &y, e))?;
+        Ok(crossing(&g).then_some((t, g)))
+    }
+
+    /// Locates the crossing on the step's own continuous extension, in the bracket from the
+    /// step's start to `t_right` (the step's end `t_end`, or a point inside it where a
+    /// guard is already below zero, with the guards `g_right` there), prints the rows due
+    /// before it (dense printing) and leaves the interpolated state there in `y_new`. The
+    /// extension is of the order of the error estimate, so the switch state is as accurate
+    /// as the step itself, and it costs guard evaluations only: no step is taken again.
+    /// The step was taken in the modes of its start, so its stages, and the extension, are
+    /// smooth across the crossing.
     fn locate_on_dense(
         &mut self,
         t_end: f64,
+        t_right: f64,
+        g_right: &[f64],
         tol: f64,
+        observer: &mut Observer<'_>,
     ) -> Result<Option<Crossing>, IntegrationError> {
         let (t0, h) = (self.t, t_end - self.t);
         let Some(rk) = self.stepper.explicit() else {
@@ -101,13 +201,16 @@ impl Run<'_> {
         let cross = on_interpolant(
             &mut *self.sys,
             |t, y| rk.dense(y0, h, (t - t0) / h, y),
-            (&self.g_cur, &self.g_new),
+            (&self.g_cur, g_right),
             &mut self.g_tmp,
-            (t0, t_end),
+            (t0, t_right),
             tol,
         )?;
         if let Some(c) = cross {
             rk.dense(y0, h, (c.tb - t0) / h, &mut ybuf);
+            if self.prints_dense() {
+                self.print_inside(h, c.tb, observer);
+            }
             self.stepper.y_new_mut().copy_from_slice(&ybuf);
         }
         Ok(cross)
