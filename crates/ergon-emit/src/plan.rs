@@ -330,6 +330,12 @@ impl<'a> Plan<'a> {
         self.tableau.dense.is_some() && self.tableau.fsal
     }
 
+    /// Whether the rows are printed from the continuous extension, the steps ignoring the
+    /// print times (as `ergon run` does: an adaptive method with one).
+    pub fn dense_print(&self) -> bool {
+        self.dense() && self.control == Control::Modern
+    }
+
     /// The dense-output weights d_j, or zeros for a method without them.
     pub fn d_full(&self) -> Vec<f64> {
         match self.tableau.dense {

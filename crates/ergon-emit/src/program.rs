@@ -291,6 +291,11 @@ fn constants(p: &Plan) -> Vec<Item> {
             def("FSAL", Value::Bool(tab.fsal), None),
             def("DENSE", Value::Bool(p.dense()), None),
             def(
+                "DENSE_PRINT",
+                Value::Bool(p.dense_print()),
+                Some("rows from the continuous extension"),
+            ),
+            def(
                 "ERR_ORDER",
                 Value::Int(tab.error_order.into(), Int::U32),
                 None,

@@ -30,6 +30,7 @@ module runtime
   real(dp) :: srch_h, herm_y0(ny), herm_f0(ny), herm_y1(ny), herm_f1(ny)
   real(dp) :: t_crossed, y_crossed(ny)
   logical :: have_crossed = .false.
+  integer(8) :: print_k = 0            ! the next print time's index
 
 contains
 

@@ -276,6 +276,10 @@ class Driver:
         self.g_new = [0.0] * NG
         self.last_switch = -math.inf
         self.small_switches = 0
+        # The next print time's index, and the states printed inside the last step (from
+        # its continuous extension), not yet turned into table rows.
+        self.print_k = 0
+        self.printed = []
 
     # ---- The first-order system --------------------------------------------------------
 

@@ -324,6 +324,10 @@ struct Driver {
     g_new: [f64; NGA],
     last_switch: f64,
     small_switches: u32,
+    /// The next print time's index, and the rows printed inside the last step (from its
+    /// continuous extension), not yet turned into table rows.
+    print_k: u64,
+    printed: Vec<(f64, [f64; NY])>,
 }
 
 impl Driver {

@@ -33,6 +33,26 @@ static void dense_out(double h, double theta, double *out) {
     }
 }
 
+/* Rows printed from the continuous extension of the step from (t_cur, y_cur), of size h:
+ * every print time strictly before t_stop (the step's end, or the switch that cuts it). A
+ * print time at t_stop itself is printed by the main loop, from the state there. */
+static void observe(double t, const double *y);
+static double print_time(unsigned long long k);
+static unsigned long long print_k = 0;
+
+static void print_inside(double h, double t_stop) {
+    static double yp[NY];
+    for (;;) {
+        double tp = print_time(print_k);
+        if (tp >= t_stop) break;
+        if (tp > t_cur) {
+            dense_out(h, (tp - t_cur) / h, yp);
+            observe(tp, yp);
+        }
+        print_k++;
+    }
+}
+
 /* Where the guards are looked at: on the Hermite interpolant, on the step's continuous
  * extension, or on a true RK step from (t_cur, y_cur). */
 enum { ON_HERMITE = 1, ON_DENSE = 2, ON_STEPS = 3 };
@@ -130,6 +150,7 @@ static double locate_on_dense(double t_end, double tol) {
     for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_new[i]; }
     if (locate(ON_DENSE, &ta, &tb, ga, gb, tol, &slope) < 0) return NAN;
     dense_out(h, (tb - t0) / h, yb);
+    if (DENSE_PRINT) print_inside(h, tb);
     for (int i = 0; i < NY; i++) y_new[i] = yb[i];
     return tb;
 }
@@ -187,7 +208,8 @@ static int check_switch(double t_end) {
     guards(t_end, y_new, g_new);
     if (crossing_guard(g_cur, g_new) < 0) return 0;
     double t0 = t_cur, h = t_end - t_cur;
-    double tol = fmax(1e-12 * fmax(fabs(t0), 1.0), 1e-9 * h);
+    /* On the continuous extension a trial point costs guards only: a tighter bracket. */
+    double tol = fmax(1e-12 * fmax(fabs(t0), 1.0), (DENSE ? 1e-11 : 1e-9) * h);
     double tb = DENSE ? locate_on_dense(t_end, tol) : locate_on_steps(t_end, tol);
     if (isnan(tb)) return 0;
     t_cur = tb;
@@ -218,6 +240,7 @@ static void attempt(double target) {
     steps++;
     double t_end = landing ? target : t_cur + h;
     if (NG > 0 && check_switch(t_end)) return;
+    if (DENSE_PRINT) print_inside(h, t_end);
     t_cur = t_end;
     for (int i = 0; i < NY; i++) y_cur[i] = y_new[i];
     for (int i = 0; i < NG; i++) g_cur[i] = g_new[i];

@@ -183,8 +183,26 @@
     locate_on_dense = locate(2, ta, tb, ga, gb, tol, slope) > 0
     if (.not. locate_on_dense) return
     call dense_out(h, (tb - t_cur) / h, yb)
+    if (dense_print) call print_inside(h, tb)
     y_new = yb
   end function locate_on_dense
+
+  ! The rows at the print times strictly before t_stop (the step's end, or the switch that
+  ! cuts it) from the continuous extension of the step of size h from (t_cur, y_cur); a
+  ! print time at t_stop itself is printed by the main loop, from the state there.
+  subroutine print_inside(h, t_stop)
+    real(dp), intent(in) :: h, t_stop
+    real(dp) :: tp, yp(ny)
+    do
+      tp = print_time(print_k)
+      if (tp >= t_stop) exit
+      if (tp > t_cur) then
+        call dense_out(h, (tp - t_cur) / h, yp)
+        call observe(tp, yp)
+      end if
+      print_k = print_k + 1
+    end do
+  end subroutine print_inside
 
   ! Locates the crossing first on the Hermite interpolant, then on true steps, and leaves
   ! the state of the step to the switch at tb in y_new.
@@ -262,7 +280,12 @@
     check_switch = .false.
     call guards(t_end, y_new, g_new)
     if (crossing_guard(g_cur, g_new) == 0) return
-    tol = fmax2(1e-12_dp * fmax2(abs(t_cur), 1.0_dp), 1e-9_dp * (t_end - t_cur))
+    ! On the continuous extension a trial point costs guards only: a tighter bracket.
+    if (dense) then
+      tol = fmax2(1e-12_dp * fmax2(abs(t_cur), 1.0_dp), 1e-11_dp * (t_end - t_cur))
+    else
+      tol = fmax2(1e-12_dp * fmax2(abs(t_cur), 1.0_dp), 1e-9_dp * (t_end - t_cur))
+    end if
     if (dense) then
       found = locate_on_dense(t_end, tol, tb)
     else
@@ -313,6 +336,7 @@
     if (ng > 0) then
       if (check_switch(t_end)) return
     end if
+    if (dense_print) call print_inside(h, t_end)
     t_cur = t_end
     y_cur = y_new
     g_cur = g_new

@@ -81,7 +81,8 @@
         if crossing_guard(self.g_cur, self.g_new) < 0:
             return False
         t0, h = self.t, t_end - self.t
-        tol = f64_max(1e-12 * f64_max(abs(t0), 1.0), 1e-9 * h)
+        # On the continuous extension a trial point costs guards only: a tighter bracket.
+        tol = f64_max(1e-12 * f64_max(abs(t0), 1.0), (1e-11 if DENSE else 1e-9) * h)
         if DENSE:
             tb = self.locate_on_dense(t_end, tol)
         else:
@@ -116,8 +117,23 @@
         g, _, tb, _ = self.locate(on_dense, t0, t_end, list(self.g_cur), list(self.g_new), tol)
         if g < 0:
             return None
-        self.y_new = self.dense(y0, h, (tb - t0) / h)
+        yb = self.dense(y0, h, (tb - t0) / h)
+        if DENSE_PRINT:
+            self.print_inside(h, tb)
+        self.y_new = yb
         return tb
+
+    def print_inside(self, h, t_stop):
+        """The states at the print times strictly before t_stop (the step's end, or the
+        switch that cuts it) from the continuous extension of the step of size h from
+        (t, y); a print time at t_stop itself is printed by the main loop."""
+        while True:
+            tp = print_time(self.print_k)
+            if tp >= t_stop:
+                break
+            if tp > self.t:
+                self.printed.append((tp, self.dense(self.y, h, (tp - self.t) / h)))
+            self.print_k += 1
 
     def locate_on_steps(self, t_end, tol):
         """Locates the crossing first on the Hermite interpolant, then on true steps, and
@@ -212,6 +228,8 @@
         t_end = target if landing else self.t + h
         if NG > 0 and self.check_switch(t_end):
             return
+        if DENSE_PRINT:
+            self.print_inside(h, t_end)
         self.t = t_end
         self.y = self.y_new
         self.g_cur = self.g_new

@@ -154,7 +154,8 @@ impl Driver {
             return Ok(false);
         }
         let (t0, h) = (self.t, t_end - self.t);
-        let tol = (1e-12 * t0.abs().max(1.0)).max(1e-9 * h);
+        // On the continuous extension a trial point costs guards only: a tighter bracket.
+        let tol = (1e-12 * t0.abs().max(1.0)).max(if DENSE { 1e-11 } else { 1e-9 } * h);
         let located = if DENSE { self.locate_on_dense(t_end, tol)? } else { self.locate_on_steps(t_end, tol)? };
         let Some(tb) = located else {
             return Ok(false);
@@ -179,6 +180,23 @@ impl Driver {
         Ok(true)
     }
 
+    /// The states at the print times strictly before t_stop (the step's end, or the switch
+    /// that cuts it) from the continuous extension of the step of size h from (t, y); a
+    /// print time at t_stop itself is printed by the main loop, from the state there.
+    fn print_inside(&mut self, h: f64, t_stop: f64) {
+        loop {
+            let tp = print_time(self.print_k);
+            if tp >= t_stop {
+                break;
+            }
+            if tp > self.t {
+                let y = self.dense(&self.y, h, (tp - self.t) / h);
+                self.printed.push((tp, y));
+            }
+            self.print_k += 1;
+        }
+    }
+
     /// Locates the crossing on the step's continuous extension and leaves the interpolated
     /// state at the bracket's right end in y_new: no step is taken again.
     fn locate_on_dense(&mut self, t_end: f64, tol: f64) -> Result<Option<f64>, Failure> {
@@ -188,7 +206,11 @@ impl Driver {
         let Some(c) = self.locate(&mut s, t0, t_end, &mut ga, &mut gb, tol)? else {
             return Ok(None);
         };
-        self.y_new = self.dense(&y0, h, (c.tb - t0) / h);
+        let yb = self.dense(&y0, h, (c.tb - t0) / h);
+        if DENSE_PRINT {
+            self.print_inside(h, c.tb);
+        }
+        self.y_new = yb;
         Ok(Some(c.tb))
     }
 
@@ -282,6 +304,9 @@ impl Driver {
         let t_end = if landing { target } else { self.t + h };
         if NG > 0 && self.check_switch(t_end)? {
             return Ok(());
+        }
+        if DENSE_PRINT {
+            self.print_inside(h, t_end);
         }
         self.t = t_end;
         self.y = self.y_new;

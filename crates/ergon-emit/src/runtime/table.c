@@ -175,11 +175,12 @@ int main(int argc, char **argv) {
     update_modes(t_cur, y_cur, modes);
     if (NG > 0) guards(t_cur, y_cur, g_cur);
     h_prop = initial_step();
-    for (unsigned long long k = 0;; k++) {
-        double target = print_time(k);
-        while (t_cur < target) attempt(target);
+    /* With dense printing the steps run to T1 and the rows inside each step are printed
+     * from its continuous extension (print_inside); otherwise each print time is landed. */
+    for (;; print_k++) {
+        while (t_cur < print_time(print_k)) attempt(DENSE_PRINT ? T1 : print_time(print_k));
         observe(t_cur, y_cur);
-        if (target == T1) break;
+        if (print_time(print_k) == T1) break;
     }
     print_table();
     fprintf(stderr, "%lld steps (%lld rejected), %lld right-hand-side evaluations\n", steps, rejected, rhs_evals);

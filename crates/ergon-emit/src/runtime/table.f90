@@ -237,10 +237,21 @@
 
   ! ---- Main: the print schedule t0 + k*print, with stop standing in for the last --------
 
+  ! The print times t0 + k*print, with stop standing in for the last one.
+  real(dp) function print_time(k)
+    integer(8), intent(in) :: k
+    real(dp) :: slack
+    if (k == 0) then
+      print_time = t0
+      return
+    end if
+    print_time = t0 + real(k, dp) * print_dt
+    slack = 1e-9_dp * print_dt + 4.0_dp * epsilon(1.0_dp) * abs(t1)
+    if (print_time >= t1 - slack) print_time = t1
+  end function print_time
+
   subroutine simulate()
     character(len=32) :: arg
-    integer(8) :: k
-    real(dp) :: target, slack
     call get_command_argument(1, arg)
     full_precision = trim(arg) == '--full'
     t_cur = t0
@@ -249,21 +260,19 @@
     call update_modes(t_cur, y_cur, modes)
     if (ng > 0) call guards(t_cur, y_cur, g_cur)
     h_prop = initial_step()
-    k = 0
+    ! With dense printing the steps run to t1 and the rows inside each step come from its
+    ! continuous extension (print_inside); otherwise each print time is landed.
     do
-      if (k == 0) then
-        target = t0
-      else
-        target = t0 + real(k, dp) * print_dt
-        slack = 1e-9_dp * print_dt + 4.0_dp * epsilon(1.0_dp) * abs(t1)
-        if (target >= t1 - slack) target = t1
-      end if
-      do while (t_cur < target)
-        call attempt(target)
+      do while (t_cur < print_time(print_k))
+        if (dense_print) then
+          call attempt(t1)
+        else
+          call attempt(print_time(print_k))
+        end if
       end do
       call observe(t_cur, y_cur)
-      if (target == t1) exit
-      k = k + 1
+      if (print_time(print_k) == t1) exit
+      print_k = print_k + 1
     end do
     call print_table()
     write (error_unit, '(i0,a,i0,a,i0,a)') steps, ' steps (', rejected, ' rejected), ', rhs_evals, &

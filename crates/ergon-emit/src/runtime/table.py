@@ -102,40 +102,52 @@ def print_table(rows, full):
     sys.stdout.flush()
 
 
+def print_time(k):
+    """The print times t0 + k*print, with stop standing in for the last one."""
+    if k == 0:
+        return T0
+    tk = T0 + float(k) * PRINT
+    slack = 1e-9 * PRINT + 4.0 * 2.220446049250313e-16 * abs(T1)
+    return T1 if tk >= T1 - slack else tk
+
+
 def main():
     full = len(sys.argv) > 1 and sys.argv[1] == "--full"
     amodes = [0.0] * NG
     rows = []
     drv = Driver()
+
+    def observe(t, y):
+        qdd = [0.0] * N
+        if NEED_ACCEL:
+            # q'' comes from a separate evaluation with its own modes.
+            update_modes(t, y, amodes)
+            dy, _ = rhs_with(t, y, amodes)
+            qdd = dy[N:] if dy is not None else [math.nan] * N
+        rows.append([t] + outputs(t, y, qdd))
+
+    def take_printed():
+        for t, y in drv.printed:
+            observe(t, y)
+        drv.printed = []
+
     try:
         update_modes(drv.t, drv.y, drv.modes)
         if NG > 0:
             drv.g_cur = drv.guards(drv.t, drv.y)
         drv.h_prop = drv.initial_step()
-        k = 0
         while True:
-            # The print times t0 + k*print, with stop standing in for the last one.
-            if k == 0:
-                target = T0
-            else:
-                target = T0 + float(k) * PRINT
-                slack = 1e-9 * PRINT + 4.0 * 2.220446049250313e-16 * abs(T1)
-                if target >= T1 - slack:
-                    target = T1
-            while drv.t < target:
-                drv.attempt(target)
-            t, y = drv.t, drv.y
-            qdd = [0.0] * N
-            if NEED_ACCEL:
-                # q'' comes from a separate evaluation with its own modes.
-                update_modes(t, y, amodes)
-                dy, _ = rhs_with(t, y, amodes)
-                qdd = dy[N:] if dy is not None else [math.nan] * N
-            rows.append([t] + outputs(t, y, qdd))
-            if target == T1:
+            # With dense printing the steps run to T1 and the rows inside each step come
+            # from its continuous extension; otherwise each print time is landed.
+            while drv.t < print_time(drv.print_k):
+                drv.attempt(T1 if DENSE_PRINT else print_time(drv.print_k))
+                take_printed()
+            observe(drv.t, drv.y)
+            if print_time(drv.print_k) == T1:
                 break
-            k += 1
+            drv.print_k += 1
     except SimulationFailed as e:
+        take_printed()
         print_table(rows, full)
         sys.stderr.write(f"error: the simulation failed: {e}\n")
         sys.exit(2)

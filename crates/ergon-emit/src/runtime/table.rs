@@ -129,6 +129,20 @@ fn print_table(rows: &[[f64; NOUT + 1]], full: bool, out: &mut impl std::io::Wri
     }
 }
 
+/// The print times t0 + k*print, with stop standing in for the last one.
+fn print_time(k: u64) -> f64 {
+    if k == 0 {
+        return T0;
+    }
+    let tk = T0 + k as f64 * PRINT;
+    let slack = 1e-9 * PRINT + 4.0 * f64::EPSILON * T1.abs();
+    if tk >= T1 - slack {
+        T1
+    } else {
+        tk
+    }
+}
+
 /// Integrates, keeping one row per print time; the rows so far are kept on failure.
 fn run(rows: &mut Vec<[f64; NOUT + 1]>) -> Result<Driver, Failure> {
     let mut d = Driver {
@@ -149,6 +163,8 @@ fn run(rows: &mut Vec<[f64; NOUT + 1]>) -> Result<Driver, Failure> {
         g_new: [0.0; NGA],
         last_switch: f64::NEG_INFINITY,
         small_switches: 0,
+        print_k: 0,
+        printed: Vec::new(),
     };
     let mut amodes = [0.0f64; NGA];
     let (t, y) = (d.t, d.y);
@@ -159,38 +175,39 @@ fn run(rows: &mut Vec<[f64; NOUT + 1]>) -> Result<Driver, Failure> {
         d.g_cur = g;
     }
     d.h_prop = d.initial_step()?;
-    let mut k: u64 = 0;
-    loop {
-        // The print times t0 + k*print, with stop standing in for the last one.
-        let target = if k == 0 {
-            T0
-        } else {
-            let tk = T0 + k as f64 * PRINT;
-            let slack = 1e-9 * PRINT + 4.0 * f64::EPSILON * T1.abs();
-            if tk >= T1 - slack { T1 } else { tk }
-        };
-        while d.t < target {
-            d.attempt(target)?;
-        }
-        let (t, y) = (d.t, d.y);
+    let mut observe = |t: f64, y: &[f64; NY]| {
         let mut qdd = [0.0f64; N];
         if NEED_ACCEL {
             // q'' comes from a separate evaluation with its own modes.
-            update_modes(t, &y, &mut amodes);
+            update_modes(t, y, &mut amodes);
             let mut dy = [0.0f64; NY];
-            match rhs_with(t, &y, &mut dy, &amodes) {
+            match rhs_with(t, y, &mut dy, &amodes) {
                 Ok(()) => qdd.copy_from_slice(&dy[N..]),
                 Err(_) => qdd = [f64::NAN; N],
             }
         }
         let mut row = [0.0f64; NOUT + 1];
         row[0] = t;
-        outputs(t, &y, &qdd, &mut row[1..]);
+        outputs(t, y, &qdd, &mut row[1..]);
         rows.push(row);
-        if target == T1 {
+    };
+    loop {
+        // With dense printing the steps run to T1 and the rows inside each step come from
+        // its continuous extension; otherwise each print time is landed.
+        while d.t < print_time(d.print_k) {
+            let target = if DENSE_PRINT { T1 } else { print_time(d.print_k) };
+            let attempted = d.attempt(target);
+            for (t, y) in std::mem::take(&mut d.printed) {
+                observe(t, &y);
+            }
+            attempted?;
+        }
+        let (t, y) = (d.t, d.y);
+        observe(t, &y);
+        if print_time(d.print_k) == T1 {
             break;
         }
-        k += 1;
+        d.print_k += 1;
     }
     Ok(d)
 }
