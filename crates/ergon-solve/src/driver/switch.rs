@@ -14,6 +14,8 @@ const CHATTER_COUNT: u32 = 100;
 /// continuous extension, and on true steps.
 const DENSE_TOL: f64 = 1e-11;
 const STEPS_TOL: f64 = 1e-9;
+/// Parabolic refinements of a guard's minimum inside a step.
+const MINIMUM_REFINEMENTS: usize = 6;
 
 impl Run<'_> {
     /// After an accepted step to `t_end`: if a guard went negative, at the end of the step
@@ -119,10 +121,12 @@ impl Run<'_> {
     /// For a step whose guards are all >= 0 at both ends: the earliest point found inside
     /// it, on its continuous extension, where a guard that was >= 0 at the start is < 0,
     /// with the guards there. The extension is sampled at a quarter, a half and three
-    /// quarters of the step, and where a guard's smallest sample lies between two larger
-    /// ones, at the vertex of the parabola through the three when it dips below zero: a
-    /// guard that goes below zero and back within a quarter of a step has a sharp minimum
-    /// that the parabola sees. Costs three guard evaluations a step, no right-hand side.
+    /// quarters of the step; where a guard's smallest sample lies between two larger ones
+    /// and the parabola through the three dips well below it (the samples do not resolve
+    /// the minimum), the minimum is refined by successive parabolic interpolation, so a
+    /// guard that dips below zero and back within a fraction of a step is seen. Costs three
+    /// guard evaluations a step (a few more near a minimum close to zero), no right-hand
+    /// side.
     fn crossing_inside(&mut self, t_end: f64) -> Result<Option<(f64, Vec<f64>)>, IntegrationError> {
         let (t0, h) = (self.t, t_end - self.t);
         let Some(rk) = self.stepper.explicit() else {
@@ -130,50 +134,73 @@ impl Run<'_> {
         };
         let ng = self.g_cur.len();
         let mut y = vec![0.0; self.y.len()];
-        let thetas = [0.0, 0.25, 0.5, 0.75, 1.0];
-        let mut values = vec![self.g_cur.clone()];
         let g_start = &self.g_cur;
         let crossing = |g: &[f64]| g_start.iter().zip(g).any(|(&a, &v)| a >= 0.0 && v < 0.0);
-        let mut g = vec![0.0; ng];
-        for &theta in &thetas[1..4] {
+        let sys = &mut *self.sys;
+        let y0 = &self.y;
+        let mut at = |theta: f64| -> Result<Vec<f64>, IntegrationError> {
             let t = t0 + theta * h;
-            rk.dense(&self.y, h, theta, &mut y);
-            self.sys
-                .guards(t, &y, &mut g)
+            let mut g = vec![0.0; ng];
+            rk.dense(y0, h, theta, &mut y);
+            sys.guards(t, &y, &mut g)
                 .map_err(|e| IntegrationError::system(t, &y, e))?;
+            Ok(g)
+        };
+        let thetas = [0.0, 0.25, 0.5, 0.75, 1.0];
+        let mut values = vec![g_start.clone()];
+        for &theta in &thetas[1..4] {
+            let g = at(theta)?;
             if crossing(&g) {
-                return Ok(Some((t, g)));
+                return Ok(Some((t0 + theta * h, g)));
             }
-            values.push(g.clone());
+            values.push(g);
         }
         values.push(self.g_new.clone());
-        let mut best: Option<f64> = None;
+        let mut best: Option<(f64, Vec<f64>)> = None;
         for j in (0..ng).filter(|&j| g_start[j] >= 0.0) {
             let i = (1..4)
                 .min_by(|&a, &b| values[a][j].total_cmp(&values[b][j]))
                 .expect("three samples");
-            let (a, b, c) = (values[i - 1][j], values[i][j], values[i + 1][j]);
-            let curv = a - 2.0 * b + c;
-            if !(b <= a && b <= c && curv > 0.0) {
+            let mut pts = [
+                (thetas[i - 1], values[i - 1][j]),
+                (thetas[i], values[i][j]),
+                (thetas[i + 1], values[i + 1][j]),
+            ];
+            if !(pts[1].1 <= pts[0].1 && pts[1].1 <= pts[2].1) {
                 continue;
             }
-            // Vertex of the parabola through the three samples, in units of the spacing.
-            let u = 0.5 * (a - c) / curv;
-            let vertex = b - 0.25 * (a - c) * u;
-            if vertex < 0.0 {
-                let theta = thetas[i] + 0.25 * u.clamp(-1.0, 1.0);
-                best = Some(best.map_or(theta, |b: f64| b.min(theta)));
+            for _ in 0..MINIMUM_REFINEMENTS {
+                let Some((theta, low)) = parabola_minimum(&pts) else {
+                    break;
+                };
+                // The smallest sample already shows the minimum: the guard stays clear.
+                if !(low < 0.5 * pts[1].1) {
+                    break;
+                }
+                if best.as_ref().is_some_and(|(b, _)| *b <= theta) {
+                    break;
+                }
+                let g = at(theta)?;
+                if crossing(&g) {
+                    best = Some((theta, g));
+                    break;
+                }
+                let v = g[j];
+                // Keep the three points that bracket the smallest value.
+                pts = if theta < pts[1].0 {
+                    if v <= pts[1].1 {
+                        [pts[0], (theta, v), pts[1]]
+                    } else {
+                        [(theta, v), pts[1], pts[2]]
+                    }
+                } else if v <= pts[1].1 {
+                    [pts[1], (theta, v), pts[2]]
+                } else {
+                    [pts[0], pts[1], (theta, v)]
+                };
             }
         }
-        let Some(theta) = best else {
-            return Ok(None);
-        };
-        let t = t0 + theta * h;
-        rk.dense(&self.y, h, theta, &mut y);
-        self.sys
-            .guards(t, &y, &mut g)
-            .map_err(|e| IntegrationError::system(t, &y, e))?;
-        Ok(crossing(&g).then_some((t, g)))
+        Ok(best.map(|(theta, g)| (t0 + theta * h, g)))
     }
 
     /// Locates the crossing on the step's own continuous extension, in the bracket from the
@@ -379,4 +406,24 @@ fn on_interpolant(
         tol,
         &[],
     )
+}
+
+/// The vertex of the parabola through three points `(x, f)` with the middle one lowest:
+/// `(x, f)` there, inside the outer two; `None` when they are (numerically) on a line.
+fn parabola_minimum(p: &[(f64, f64); 3]) -> Option<(f64, f64)> {
+    let [(x1, f1), (x2, f2), (x3, f3)] = *p;
+    let (d1, d3) = (x2 - x1, x2 - x3);
+    let den = d1 * (f2 - f3) - d3 * (f2 - f1);
+    if !(den.abs() > 0.0) {
+        return None;
+    }
+    let x = x2 - 0.5 * (d1 * d1 * (f2 - f3) - d3 * d3 * (f2 - f1)) / den;
+    if !(x > x1 && x < x3) {
+        return None;
+    }
+    // Lagrange form of the parabola at x.
+    let f = f1 * (x - x2) * (x - x3) / ((x1 - x2) * (x1 - x3))
+        + f2 * (x - x1) * (x - x3) / ((x2 - x1) * (x2 - x3))
+        + f3 * (x - x1) * (x - x2) / ((x3 - x1) * (x3 - x2));
+    Some((x, f))
 }
