@@ -17,7 +17,7 @@ use crate::guards::GuardCode;
 use crate::init::InitCode;
 use crate::jacobian::{JacobianSource, Recipe};
 use crate::lower::{lower, Disc, DiscKey, DiscKind, UnboundSymbol};
-use crate::system::{MechSystem, Rates};
+use crate::system::{MechSystem, Rates, Slip};
 
 /// A model that parsed and elaborated, with its warnings.
 pub struct Loaded {
@@ -180,8 +180,8 @@ pub struct Compiled {
     jacobian: Arc<JacobianSource>,
     pub(crate) symbolic: Option<SymbolicParts>,
     events: Option<Arc<EventCode>>,
-    /// For each dynamics disc, the coordinate whose velocity it is the sign of, if any.
-    velocity_signs: Vec<Option<usize>>,
+    /// For each dynamics disc that is the sign of a (relative) velocity, that velocity.
+    velocity_signs: Vec<Option<Slip>>,
     init: InitCode,
     guards: GuardCode,
 }
@@ -403,15 +403,13 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         ),
         Backend::Interpreter => (None, None),
     };
-    // Sign terms of a velocity can stick (Coulomb friction).
-    let velocity_signs: Vec<Option<usize>> = lowered
+    // Sign terms of a velocity, or of a relative velocity, can stick (Coulomb friction).
+    let velocity_signs: Vec<Option<Slip>> = lowered
         .keys
         .iter()
         .zip(&lowered.discs)
         .map(|(k, d)| match (k, d.kind) {
-            (DiscKey::Sign(e), DiscKind::Sign) if d.sign_term => {
-                model.coords.iter().position(|c| c.qd == *e)
-            }
+            (DiscKey::Sign(e), DiscKind::Sign) if d.sign_term => slip_of(&mut model, *e),
             _ => None,
         })
         .collect();
@@ -457,6 +455,28 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         guards,
         velocity_signs,
     })
+}
+
+/// The relative velocity `w = Σ c_j·q_j' + r(t, q)` of a sign term `sign(a, w)`, when its
+/// switching quantity is one: constant coefficients `c_j` of the velocities, and a rest `r`
+/// in time, coordinates and parameters only (a belt's speed, a prescribed motion). `None`
+/// for anything else (a state, an acceleration, a velocity under a function).
+fn slip_of(model: &mut Model, e: ExprId) -> Option<Slip> {
+    let pool = &mut model.pool;
+    let mut coefs = Vec::new();
+    for (j, c) in model.coords.iter().enumerate() {
+        let d = pool.diff(e, c.qd);
+        let v = pool.as_number(d)?.to_f64();
+        if v != 0.0 {
+            coefs.push((j, v));
+        }
+    }
+    if coefs.is_empty() || model.states.iter().any(|s| pool.depends_on(e, s.symbol)) {
+        return None;
+    }
+    let moving =
+        pool.depends_on(e, model.time) || model.coords.iter().any(|c| pool.depends_on(e, c.q));
+    Some(Slip { coefs, moving })
 }
 
 /// Options of one run, on top of the model's own settings.

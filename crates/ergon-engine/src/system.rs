@@ -14,6 +14,7 @@ use crate::lower::Disc;
 
 mod stiction;
 
+pub(crate) use stiction::Slip;
 use stiction::Stiction;
 
 /// The rates program of a model with first-order states and its inputs.
@@ -171,10 +172,10 @@ impl MechSystem {
         self
     }
 
-    /// Lets the sign terms of velocities stick: `velocity_of[k]` is the coordinate whose
-    /// velocity dynamics disc `k` is the sign of, if it is one.
-    pub(crate) fn with_stiction(mut self, velocity_of: &[Option<usize>]) -> Self {
-        self.stiction = Stiction::new(self.n, velocity_of);
+    /// Lets the sign terms of (relative) velocities stick: `slips[k]` is the velocity whose
+    /// sign dynamics disc `k` is, if it is one.
+    pub(crate) fn with_stiction(mut self, slips: &[Option<Slip>]) -> Self {
+        self.stiction = Stiction::new(slips);
         self
     }
 
@@ -649,7 +650,7 @@ impl OdeSystem for MechSystem {
     }
 
     fn update_modes(&mut self, t: f64, y: &[f64]) -> Result<(), SystemError> {
-        self.stiction_hold(y);
+        self.stiction_hold(t, y);
         self.settle(t, y, false)?;
         if self.stiction_decide(t, y)? {
             self.settle(t, y, false)?;

@@ -1,14 +1,15 @@
-//! Sticking of Coulomb friction (Filippov's sliding mode) for `sign(a, q')` terms whose
-//! switching quantity is a velocity.
+//! Sticking of Coulomb friction (Filippov's sliding mode) for `sign(a, w)` terms whose
+//! switching quantity `w` is a velocity, or a relative velocity: `w = Σ c_j·q_j' + r(t, q)`
+//! with constant `c_j` (`x'`, a block on a belt `vb - x'`, two bodies `x1' - x2'`, a
+//! prescribed motion `v(t) - x'`).
 //!
-//! Frozen, such a term flips at `q' = 0`; when both of its modes push the velocity back
-//! toward zero, the solver would chatter there. Instead the coordinate *sticks*: its
-//! velocity is held at exactly 0 and the term's mode input becomes a number `μ` in
-//! `[-1, 1]` chosen so that the acceleration is 0. The right-hand side is affine in the mode
-//! input (the term is `μ·|a|`), so `μ` follows from evaluations at two mode values. The
-//! guard of a stuck coordinate is `1 - |μ|`: it crosses when the applied force exceeds
-//! what the friction can hold, and the coordinate breaks away in the direction in which
-//! its acceleration agrees with its new mode.
+//! Frozen, such a term flips at `w = 0`; when both of its modes push `w` back toward zero,
+//! the solver would chatter there. Instead the term *sticks*: `w` is held at 0 and the
+//! term's mode input becomes a number `μ` in `[-1, 1]` chosen so that `dw/dt = Σ c_j·q_j'' +
+//! ṙ = 0`. The right-hand side is affine in the mode input (the term is `μ·|a|`), so `μ`
+//! follows from evaluations at two mode values. The guard of a stuck term is `1 - |μ|`: it
+//! crosses when the applied force exceeds what the friction can hold, and the term breaks
+//! away in the direction in which `dw/dt` agrees with its new mode.
 
 use ergon_solve::SystemError;
 
@@ -16,13 +17,25 @@ use super::MechSystem;
 
 /// Relative mismatch above which the right-hand side does not count as affine in a mode.
 const AFFINE_TOL: f64 = 1e-8;
+/// A stuck relative velocity stays stuck while |w| is below this share of the velocities
+/// in it (it drifts by roundings, and by the differences of ṙ of a prescribed motion).
+const HOLD_TOL: f64 = 1e-9;
+
+/// The (relative) velocity a sign term switches on.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Slip {
+    /// `(coordinate, c_j)`: the velocities in it with their constant coefficients.
+    pub coefs: Vec<(usize, f64)>,
+    /// Whether the rest `r` depends on time or the coordinates (so that `ṙ` is not 0).
+    pub moving: bool,
+}
 
 /// The sticking bookkeeping of a system.
 #[derive(Default)]
 pub(crate) struct Stiction {
-    /// For each coordinate, the dynamics discs that are signs of its velocity.
-    by_coord: Vec<Vec<usize>>,
-    /// Stuck coordinates with their current mode value `μ`.
+    /// For each dynamics disc, its slip if it is the sign of one.
+    slips: Vec<Option<Slip>>,
+    /// Stuck discs with their current mode value `μ`.
     stuck: Vec<(usize, f64)>,
     /// The dynamics modes before the last re-derivation, to see which flipped.
     prev: Vec<f64>,
@@ -30,9 +43,9 @@ pub(crate) struct Stiction {
     pub fixed: Vec<Option<f64>>,
 }
 
-/// What a coordinate at rest does.
+/// What a term at `w = 0` does.
 enum Rest {
-    /// Both modes push the velocity back to zero: it sticks.
+    /// Both modes push `w` back to zero: it sticks.
     Stick,
     /// It moves off in the direction of this mode.
     Move(f64),
@@ -41,113 +54,143 @@ enum Rest {
 }
 
 impl Stiction {
-    /// Bookkeeping for a system with `n` coordinates whose dynamics disc `k` is a sign of
-    /// the velocity of coordinate `velocity_of[k]` (or of something else: `None`).
-    pub fn new(n: usize, velocity_of: &[Option<usize>]) -> Self {
-        let mut by_coord = vec![Vec::new(); n];
-        for (k, v) in velocity_of.iter().enumerate() {
-            if let Some(j) = v {
-                by_coord[*j].push(k);
-            }
-        }
+    /// Bookkeeping for a system whose dynamics disc `k` is the sign of `slips[k]`.
+    pub fn new(slips: &[Option<Slip>]) -> Self {
         Stiction {
-            by_coord,
+            slips: slips.to_vec(),
             stuck: Vec::new(),
             prev: Vec::new(),
-            fixed: vec![None; velocity_of.len()],
+            fixed: vec![None; slips.len()],
         }
     }
 
     fn active(&self) -> bool {
-        self.by_coord.iter().any(|d| !d.is_empty())
+        self.slips.iter().any(Option::is_some)
     }
 
-    /// Whether any coordinate is stuck.
+    /// Whether any term is stuck.
     pub fn any_stuck(&self) -> bool {
         !self.stuck.is_empty()
     }
 
-    /// The guard of disc `k` if it belongs to a stuck coordinate: `1 - |μ|`.
+    /// The guard of disc `k` if it is stuck: `1 - |μ|`.
     pub fn stuck_guard(&self, k: usize) -> Option<f64> {
         self.stuck
             .iter()
-            .find(|(j, _)| self.by_coord[*j].contains(&k))
+            .find(|(d, _)| *d == k)
             .map(|&(_, mu)| 1.0 - mu.abs())
+    }
+
+    fn slip(&self, k: usize) -> &Slip {
+        self.slips[k].as_ref().expect("a disc with a slip")
     }
 }
 
 impl MechSystem {
-    fn set_sign_modes(&mut self, j: usize, m: f64) {
-        for &d in &self.stiction.by_coord[j] {
-            self.inputs[self.mode_base + d] = m;
-        }
+    fn set_mode(&mut self, k: usize, m: f64) {
+        self.inputs[self.mode_base + k] = m;
     }
 
-    /// `M` and `f` at `(t, y)` and the accelerations into `self.qdd`; a stuck coordinate's
-    /// friction is solved for so that its acceleration is 0 (set exactly).
+    /// The switching quantity `w` of disc `k` at `(t, y)` (the program's guard output).
+    fn slip_value(&mut self, t: f64, y: &[f64], k: usize) -> f64 {
+        self.run(t, y);
+        self.outputs[self.n_mass + self.n + k]
+    }
+
+    /// `ṙ`, the rate of the part of `w` without velocities, along the motion at `(t, y)`:
+    /// a central difference in `(t, q)` with the velocities kept (`w` is affine in them).
+    fn slip_drift(&mut self, t: f64, y: &[f64], k: usize) -> f64 {
+        if !self.stiction.slip(k).moving {
+            return 0.0;
+        }
+        let n = self.n;
+        let dt = 1e-6 * t.abs().max(1.0);
+        let mut yp = y.to_vec();
+        let mut ym = y.to_vec();
+        for i in 0..n {
+            yp[i] += dt * y[n + i];
+            ym[i] -= dt * y[n + i];
+        }
+        let wp = self.slip_value(t + dt, &yp, k);
+        let wm = self.slip_value(t - dt, &ym, k);
+        (wp - wm) / (2.0 * dt)
+    }
+
+    /// `Σ c_j·q_j''` of disc `k` from the accelerations in `self.qdd`.
+    fn slip_accel(&self, k: usize) -> f64 {
+        self.stiction
+            .slip(k)
+            .coefs
+            .iter()
+            .map(|&(j, c)| c * self.qdd[j])
+            .sum()
+    }
+
+    /// `M` and `f` at `(t, y)` and the accelerations into `self.qdd`; a stuck term's
+    /// friction is solved for so that its `dw/dt` is 0 (for a single velocity its
+    /// acceleration is set exactly).
     pub(super) fn dynamics(&mut self, t: f64, y: &[f64]) -> Result<(), SystemError> {
         if self.stiction.stuck.is_empty() {
             self.run(t, y);
             return self.solve();
         }
-        let coords: Vec<usize> = self.stiction.stuck.iter().map(|s| s.0).collect();
-        let k = coords.len();
-        for &j in &coords {
-            self.set_sign_modes(j, 0.0);
+        let discs: Vec<usize> = self.stiction.stuck.iter().map(|s| s.0).collect();
+        let k = discs.len();
+        let drift: Vec<f64> = discs.iter().map(|&d| self.slip_drift(t, y, d)).collect();
+        for &d in &discs {
+            self.set_mode(d, 0.0);
         }
         self.run(t, y);
         self.solve()?;
-        let a0: Vec<f64> = coords.iter().map(|&j| self.qdd[j]).collect();
-        // b[r][c] = ∂(q_r'')/∂μ_c: exact differences, the right-hand side being affine in μ.
+        let a0: Vec<f64> = discs.iter().map(|&d| self.slip_accel(d)).collect();
+        // b[r][c] = ∂(dw_r/dt)/∂μ_c: exact differences, the right-hand side being affine in μ.
         let mut b = vec![0.0; k * k];
-        for (c, &jc) in coords.iter().enumerate() {
-            self.set_sign_modes(jc, 1.0);
+        for (c, &dc) in discs.iter().enumerate() {
+            self.set_mode(dc, 1.0);
             self.run(t, y);
             self.solve()?;
-            for (r, &jr) in coords.iter().enumerate() {
-                b[r * k + c] = self.qdd[jr] - a0[r];
+            for (r, &dr) in discs.iter().enumerate() {
+                b[r * k + c] = self.slip_accel(dr) - a0[r];
             }
-            self.set_sign_modes(jc, 0.0);
+            self.set_mode(dc, 0.0);
         }
-        let rhs: Vec<f64> = a0.iter().map(|a| -a).collect();
+        let rhs: Vec<f64> = a0.iter().zip(&drift).map(|(a, r)| -a - r).collect();
         let mu = solve_small(&mut b, rhs, k).ok_or_else(|| {
             SystemError::new("the friction of a stuck coordinate does not act on its acceleration")
         })?;
-        for (c, &j) in coords.iter().enumerate() {
-            self.set_sign_modes(j, mu[c]);
+        for (c, &d) in discs.iter().enumerate() {
+            self.set_mode(d, mu[c]);
             self.stiction.stuck[c].1 = mu[c];
         }
         self.run(t, y);
         self.solve()?;
-        for &j in &coords {
-            self.qdd[j] = 0.0;
+        for (&d, r) in discs.iter().zip(&drift) {
+            if let [(j, c)] = self.stiction.slip(d).coefs[..] {
+                self.qdd[j] = -r / c;
+            }
         }
         // `qdd` is no longer the plain solve of the outputs.
         self.solved = false;
         Ok(())
     }
 
-    /// The acceleration of coordinate `j` with its velocity's sign terms at mode `m`.
-    fn accel_with(&mut self, t: f64, y: &[f64], j: usize, m: f64) -> Result<f64, SystemError> {
-        let saved: Vec<f64> = self.stiction.by_coord[j]
-            .iter()
-            .map(|&d| self.inputs[self.mode_base + d])
-            .collect();
-        self.set_sign_modes(j, m);
+    /// `dw/dt` of disc `k` with its mode at `m`.
+    fn slip_rate_with(&mut self, t: f64, y: &[f64], k: usize, m: f64) -> Result<f64, SystemError> {
+        let saved = self.inputs[self.mode_base + k];
+        let drift = self.slip_drift(t, y, k);
+        self.set_mode(k, m);
         self.run(t, y);
-        let a = self.solve().map(|_| self.qdd[j]);
-        for (&d, v) in self.stiction.by_coord[j].iter().zip(saved) {
-            self.inputs[self.mode_base + d] = v;
-        }
+        let a = self.solve().map(|_| self.slip_accel(k) + drift);
+        self.set_mode(k, saved);
         a
     }
 
-    /// Whether coordinate `j`, at rest, sticks or moves off. An evaluation that fails
-    /// decides nothing: the ordinary switching then reports it.
-    fn at_rest(&mut self, t: f64, y: &[f64], j: usize) -> Rest {
+    /// Whether the term of disc `k`, at `w = 0`, sticks or moves off. An evaluation that
+    /// fails decides nothing: the ordinary switching then reports it.
+    fn at_rest(&mut self, t: f64, y: &[f64], k: usize) -> Rest {
         let mut a = [0.0; 3];
         for (slot, m) in a.iter_mut().zip([1.0, -1.0, 0.0]) {
-            match self.accel_with(t, y, j, m) {
+            match self.slip_rate_with(t, y, k, m) {
                 Ok(v) if v.is_finite() => *slot = v,
                 _ => return Rest::Unknown,
             }
@@ -166,35 +209,44 @@ impl MechSystem {
         }
     }
 
+    /// The size of the velocities in the slip of disc `k`, for its hold tolerance.
+    fn slip_scale(&self, y: &[f64], k: usize) -> f64 {
+        let n = self.n;
+        self.stiction
+            .slip(k)
+            .coefs
+            .iter()
+            .map(|&(j, c)| (c * y[n + j]).abs())
+            .fold(1.0, f64::max)
+    }
+
     /// Before the modes are re-derived: remembers them (to see later which flipped) and
-    /// keeps the stuck coordinates whose velocity is still exactly 0 (a reset that moved one
-    /// frees it).
-    pub(super) fn stiction_hold(&mut self, y: &[f64]) {
+    /// keeps the stuck terms whose `w` is still 0 (a reset that moved a velocity frees it).
+    pub(super) fn stiction_hold(&mut self, t: f64, y: &[f64]) {
         if !self.stiction.active() {
             return;
         }
-        let n = self.n;
         self.stiction.prev = self.inputs[self.mode_base..].to_vec();
         self.stiction.fixed.fill(None);
         let mut kept = std::mem::take(&mut self.stiction.stuck);
-        kept.retain(|&(j, _)| y[n + j] == 0.0);
-        for &(j, mu) in &kept {
-            for &d in &self.stiction.by_coord[j] {
-                self.stiction.fixed[d] = Some(mu);
-            }
+        kept.retain(|&(d, _)| {
+            let w = self.slip_value(t, y, d);
+            w.abs() <= HOLD_TOL * self.slip_scale(y, d)
+        });
+        for &(d, mu) in &kept {
+            self.stiction.fixed[d] = Some(mu);
         }
         self.stiction.stuck = kept;
     }
 
-    /// After the modes were re-derived: releases the stuck coordinates whose friction can
-    /// no longer hold them, and decides the coordinates that are exactly at rest (at the
-    /// start, after a reset, at breakaway). True when a mode was changed, so that the
-    /// modes that depend on it are derived again.
+    /// After the modes were re-derived: releases the stuck terms whose friction can no
+    /// longer hold them, and decides the terms that are exactly at `w = 0` (at the start,
+    /// after a reset, at breakaway). True when a mode was changed, so that the modes that
+    /// depend on it are derived again.
     pub(super) fn stiction_decide(&mut self, t: f64, y: &[f64]) -> Result<bool, SystemError> {
         if !self.stiction.active() {
             return Ok(false);
         }
-        let n = self.n;
         let mut changed = false;
         let mut released = Vec::new();
         if self.stiction.any_stuck() {
@@ -204,33 +256,33 @@ impl MechSystem {
                 .stuck
                 .iter()
                 .partition(|&&(_, mu)| mu.abs() <= 1.0);
-            released = go.iter().map(|&(j, mu)| (j, mu.signum())).collect();
+            released = go.iter().map(|&(d, mu)| (d, mu.signum())).collect();
             self.stiction.stuck = hold;
         }
-        for (j, m) in released {
-            let m = match self.at_rest(t, y, j) {
+        for (d, m) in released {
+            let m = match self.at_rest(t, y, d) {
                 Rest::Move(m) => m,
                 _ => m,
             };
-            self.fix_sign_modes(j, m);
+            self.fix_mode(d, m);
             changed = true;
         }
-        for j in 0..n {
-            let decided = self.stiction.by_coord[j]
-                .iter()
-                .any(|&d| self.stiction.fixed[d].is_some());
-            if decided || self.stiction.by_coord[j].is_empty() || y[n + j] != 0.0 {
+        for d in 0..self.stiction.slips.len() {
+            if self.stiction.slips[d].is_none() || self.stiction.fixed[d].is_some() {
                 continue;
             }
-            match self.at_rest(t, y, j) {
+            if self.slip_value(t, y, d) != 0.0 {
+                continue;
+            }
+            match self.at_rest(t, y, d) {
                 Rest::Stick => {
-                    self.stiction.stuck.push((j, 0.0));
-                    self.fix_sign_modes(j, 0.0);
+                    self.stiction.stuck.push((d, 0.0));
+                    self.fix_mode(d, 0.0);
                     changed = true;
                 }
                 Rest::Move(m) => {
-                    changed |= self.inputs[self.mode_base + self.stiction.by_coord[j][0]] != m;
-                    self.fix_sign_modes(j, m);
+                    changed |= self.inputs[self.mode_base + d] != m;
+                    self.fix_mode(d, m);
                 }
                 Rest::Unknown => {}
             }
@@ -238,23 +290,22 @@ impl MechSystem {
         if self.stiction.any_stuck() {
             self.dynamics(t, y)?;
             for i in 0..self.stiction.stuck.len() {
-                let (j, mu) = self.stiction.stuck[i];
-                self.fix_sign_modes(j, mu);
+                let (d, mu) = self.stiction.stuck[i];
+                self.fix_mode(d, mu);
             }
         }
         Ok(changed)
     }
 
-    /// Sets the sign terms of coordinate `j` to `m` and keeps the re-derivation off them.
-    fn fix_sign_modes(&mut self, j: usize, m: f64) {
-        self.set_sign_modes(j, m);
-        for &d in &self.stiction.by_coord[j] {
-            self.stiction.fixed[d] = Some(m);
-        }
+    /// Sets the mode of disc `k` to `m` and keeps the re-derivation off it.
+    fn fix_mode(&mut self, k: usize, m: f64) {
+        self.set_mode(k, m);
+        self.stiction.fixed[k] = Some(m);
     }
 
-    /// After a located switch: a velocity whose sign terms just flipped, and whose new mode
-    /// pushes it straight back, sticks (its velocity is set to exactly 0).
+    /// After a located switch: a term whose mode just flipped, and whose new mode pushes
+    /// `w` straight back, sticks (its velocities are moved onto `w = 0`: a single one set
+    /// to the value that makes `w` 0, several by the least change).
     pub(super) fn stiction_after_switch(
         &mut self,
         t: f64,
@@ -264,20 +315,33 @@ impl MechSystem {
             return Ok(());
         }
         let n = self.n;
-        for j in 0..n {
-            let Some(&d0) = self.stiction.by_coord[j].first() else {
-                continue;
-            };
-            if self.stiction.stuck.iter().any(|s| s.0 == j) {
+        for d in 0..self.stiction.slips.len() {
+            if self.stiction.slips[d].is_none() || self.stiction.stuck.iter().any(|s| s.0 == d) {
                 continue;
             }
-            let m_new = self.inputs[self.mode_base + d0];
-            if m_new == self.stiction.prev[d0] {
+            if self.inputs[self.mode_base + d] == self.stiction.prev[d] {
                 continue;
             }
-            if let Rest::Stick = self.at_rest(t, y, j) {
-                y[n + j] = 0.0;
-                self.stiction.stuck.push((j, 0.0));
+            if let Rest::Stick = self.at_rest(t, y, d) {
+                let w = self.slip_value(t, y, d);
+                let coefs = self.stiction.slip(d).coefs.clone();
+                match coefs[..] {
+                    // w = c·x' + r: x' = -r/c, and w exactly 0 for a velocity of its own.
+                    [(j, c)] => {
+                        y[n + j] = if w == c * y[n + j] {
+                            0.0
+                        } else {
+                            y[n + j] - w / c
+                        }
+                    }
+                    _ => {
+                        let norm: f64 = coefs.iter().map(|(_, c)| c * c).sum();
+                        for &(j, c) in &coefs {
+                            y[n + j] -= w * c / norm;
+                        }
+                    }
+                }
+                self.stiction.stuck.push((d, 0.0));
             }
         }
         Ok(())

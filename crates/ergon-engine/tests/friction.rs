@@ -1,0 +1,133 @@
+//! Coulomb friction on a relative velocity sticks as friction on a velocity does: a block
+//! on a spring carried by a belt, two blocks dragged one over the other, and a belt whose
+//! speed is a prescribed motion, against their analytic stick and slip.
+
+use ergon_engine::{Backend, Run, RunOptions};
+
+fn run_src(source: &str) -> Run {
+    let loaded = ergon_engine::load(source)
+        .unwrap_or_else(|d| panic!("{}", ergon_syntax::render(&d, source, "test.erg", false)));
+    let compiled = ergon_engine::compile(loaded.model, Backend::Jit).expect("compiles");
+    let run = compiled.run(&RunOptions::default()).expect("runs");
+    if let Some(f) = &run.failure {
+        panic!("run failed: {}", f.message);
+    }
+    run
+}
+
+#[test]
+fn a_block_on_a_belt_slips_sticks_and_breaks_away_at_the_analytic_times() {
+    // m x'' = -k x + sign(Fc, vb - x') from rest, m = k = Fc = 1, vb = 0.5: dragged by the
+    // belt, x = 1 - cos(t), until x' = vb at t1 = pi/6; carried at vb (the spring force is
+    // below Fc) until k x = Fc at t2 = t1 + (1 - x1)/vb; then it slips back, oscillating
+    // about x = 1: x = 1 + vb sin(t - t2).
+    let run = run_src(
+        "param m = 1, k = 1, Fc = 1, vb = 0.5
+coord x = 0, x' = 0
+T = 1/2*m*x'^2
+V = 1/2*k*x^2
+F(x) = sign(Fc, vb - x')
+sim stop = 5, print = 0.01, rtol = 1e-10, atol = 1e-12
+output x, x'
+",
+    );
+    let t1 = std::f64::consts::FRAC_PI_6;
+    let x1 = 1.0 - t1.cos();
+    let t2 = t1 + (1.0 - x1) / 0.5;
+    let analytic = |t: f64| -> (f64, f64) {
+        if t < t1 {
+            (1.0 - t.cos(), t.sin())
+        } else if t <= t2 {
+            (x1 + 0.5 * (t - t1), 0.5)
+        } else {
+            (1.0 + 0.5 * (t - t2).sin(), 0.5 * (t - t2).cos())
+        }
+    };
+    let mut worst = 0.0f64;
+    for row in &run.rows {
+        let (x, v) = analytic(row[0]);
+        worst = worst.max((row[1] - x).abs()).max((row[2] - v).abs());
+        if row[0] > t1 + 1e-9 && row[0] < t2 - 1e-9 {
+            assert_eq!(row[2], 0.5, "carried by the belt at t = {}", row[0]);
+        }
+    }
+    eprintln!("block on a belt: largest deviation {worst:e}");
+    assert!(worst < 1e-8, "largest deviation {worst:e}");
+    assert_eq!(run.stats.switches, 2, "the stick and the breakaway");
+}
+
+#[test]
+fn two_blocks_stick_together_until_friction_cannot_hold_them() {
+    // A force a*t on block 1, friction Fc between the blocks (unit masses): together,
+    // x' = a t^2/4, until the friction that drags block 2, a t/2, reaches Fc at t = 2 Fc/a;
+    // then block 2 accelerates at Fc and block 1 at a t - Fc.
+    let run = run_src(
+        "param a = 1, Fc = 0.5
+coord x1 = 0, x1' = 0, x2 = 0, x2' = 0
+T = 1/2*x1'^2 + 1/2*x2'^2
+F(x1) = a*t - sign(Fc, x1' - x2')
+F(x2) = sign(Fc, x1' - x2')
+sim stop = 3, print = 0.01, rtol = 1e-10, atol = 1e-12
+output x1', x2'
+",
+    );
+    let mut worst = 0.0f64;
+    for row in &run.rows {
+        let t = row[0];
+        let (v1, v2) = if t <= 1.0 {
+            (t * t / 4.0, t * t / 4.0)
+        } else {
+            (
+                0.25 + (t * t - 1.0) / 2.0 - 0.5 * (t - 1.0),
+                0.25 + 0.5 * (t - 1.0),
+            )
+        };
+        worst = worst.max((row[1] - v1).abs()).max((row[2] - v2).abs());
+    }
+    eprintln!("two blocks: largest deviation {worst:e}");
+    assert!(worst < 1e-9, "largest deviation {worst:e}");
+}
+
+#[test]
+fn a_belt_with_a_prescribed_speed_carries_the_block_at_that_speed() {
+    // The belt's speed vb(t) = 0.5 + 0.2 sin(2t): while stuck, x' = vb(t) and the friction
+    // holds m vb' + k x; it breaks away when that reaches Fc.
+    let run = run_src(
+        "param m = 1, k = 1, Fc = 1
+coord x = 0, x' = 0
+T = 1/2*m*x'^2
+V = 1/2*k*x^2
+F(x) = sign(Fc, 0.5 + 0.2*sin(2*t) - x')
+sim stop = 5, print = 0.01, rtol = 1e-10, atol = 1e-12
+output x, x'
+",
+    );
+    let vb = |t: f64| 0.5 + 0.2 * (2.0 * t).sin();
+    let stuck: Vec<&Vec<f64>> = run
+        .rows
+        .iter()
+        .filter(|r| (r[2] - vb(r[0])).abs() < 1e-6)
+        .collect();
+    assert!(stuck.len() > 100, "stuck at {} print times", stuck.len());
+    let mut worst = 0.0f64;
+    for w in stuck.windows(2) {
+        // Consecutive stuck rows: carried at the belt's speed, so x grows by its integral.
+        let (a, b) = (w[0], w[1]);
+        worst = worst.max((a[2] - vb(a[0])).abs());
+        if b[0] - a[0] < 0.0101 {
+            let moved = 0.5 * (b[0] - a[0]) - 0.1 * ((2.0 * b[0]).cos() - (2.0 * a[0]).cos());
+            worst = worst.max((b[1] - a[1] - moved).abs());
+        }
+        // The friction needed to hold it stays within Fc.
+        let held = 0.4 * (2.0 * a[0]).cos() + a[1];
+        assert!(held.abs() <= 1.0 + 1e-6, "holding {held} at t = {}", a[0]);
+    }
+    assert!(worst < 1e-8, "largest deviation while stuck {worst:e}");
+    // It breaks away where the holding force reaches Fc.
+    let last = stuck.last().unwrap();
+    let held = 0.4 * (2.0 * last[0]).cos() + last[1];
+    assert!(
+        (held.abs() - 1.0).abs() < 0.02,
+        "breaks away holding {held}"
+    );
+}
