@@ -17,7 +17,7 @@ use crate::guards::GuardCode;
 use crate::init::InitCode;
 use crate::jacobian::{JacobianSource, Recipe};
 use crate::lower::{lower, Disc, DiscKey, DiscKind, UnboundSymbol};
-use crate::system::{MechSystem, Rates, Slip};
+use crate::system::{LimitCode, MechSystem, Rates, Slip};
 
 /// A model that parsed and elaborated, with its warnings.
 pub struct Loaded {
@@ -182,6 +182,8 @@ pub struct Compiled {
     events: Option<Arc<EventCode>>,
     /// For each dynamics disc that is the sign of a (relative) velocity, that velocity.
     velocity_signs: Vec<Option<Slip>>,
+    /// The breakaway limits of `friction(Fk, Fs, w)` terms.
+    limits: Option<Arc<LimitCode>>,
     init: InitCode,
     guards: GuardCode,
 }
@@ -271,6 +273,11 @@ fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
         .inits
         .iter_mut()
         .for_each(|i| i.residuals.iter_mut().for_each(&mut sub));
+    for f in &mut model.static_friction {
+        sub(&mut f.kinetic);
+        sub(&mut f.limit);
+        sub(&mut f.velocity);
+    }
     for ev in &mut model.events {
         sub(&mut ev.condition);
         sub(&mut ev.guard);
@@ -413,6 +420,9 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
             _ => None,
         })
         .collect();
+    let limits = LimitCode::compile(&mut model, &lowered.keys, backend)
+        .map_err(EngineError::Compile)?
+        .map(Arc::new);
     let events = EventCode::compile(&model, backend)
         .map_err(EngineError::Compile)?
         .map(Arc::new);
@@ -454,6 +464,7 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         events,
         guards,
         velocity_signs,
+        limits,
     })
 }
 
@@ -636,7 +647,7 @@ impl Compiled {
             Some(Arc::clone(&self.jacobian)),
         )
         .with_events(self.events.clone())
-        .with_stiction(&self.velocity_signs)
+        .with_stiction(&self.velocity_signs, self.limits.as_ref())
         .with_guards(&self.guards)
     }
 

@@ -14,8 +14,8 @@ use crate::lower::Disc;
 
 mod stiction;
 
-pub(crate) use stiction::Slip;
-use stiction::Stiction;
+pub(crate) use stiction::{LimitCode, Slip};
+use stiction::{Limits, Stiction};
 
 /// The rates program of a model with first-order states and its inputs.
 pub(crate) struct Rates {
@@ -174,8 +174,16 @@ impl MechSystem {
 
     /// Lets the sign terms of (relative) velocities stick: `slips[k]` is the velocity whose
     /// sign dynamics disc `k` is, if it is one.
-    pub(crate) fn with_stiction(mut self, slips: &[Option<Slip>]) -> Self {
+    pub(crate) fn with_stiction(
+        mut self,
+        slips: &[Option<Slip>],
+        limits: Option<&Arc<LimitCode>>,
+    ) -> Self {
         self.stiction = Stiction::new(slips);
+        if let Some(code) = limits {
+            let params = &self.inputs[1 + 2 * self.n + self.ns..self.mode_base];
+            self.stiction.limits = Some(Limits::new(code, params, slips.len()));
+        }
         self
     }
 

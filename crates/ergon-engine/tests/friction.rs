@@ -131,3 +131,74 @@ output x, x'
         "breaks away holding {held}"
     );
 }
+
+#[test]
+fn static_friction_holds_up_to_the_breakaway_force_then_kinetic_friction_acts() {
+    // x'' = a t - friction(Fk, Fs, x') from rest: held until a t = Fs (not Fk), then
+    // x' = a/2 (t^2 - ts^2) - Fk (t - ts).
+    let run = run_src(
+        "param m = 1, a = 1, Fk = 0.5, Fs = 0.8
+coord x = 0, x' = 0
+T = 1/2*m*x'^2
+F(x) = a*t - friction(Fk, Fs, x')
+sim stop = 2, print = 0.01, rtol = 1e-11, atol = 1e-12
+output x, x'
+",
+    );
+    let ts = 0.8;
+    let mut worst = 0.0f64;
+    for row in &run.rows {
+        let t = row[0];
+        if t <= ts {
+            assert_eq!(row[2], 0.0, "held at t = {t}");
+            continue;
+        }
+        let v = 0.5 * (t * t - ts * ts) - 0.5 * (t - ts);
+        worst = worst.max((row[2] - v).abs());
+    }
+    assert!(worst < 1e-9, "largest deviation {worst:e}");
+}
+
+#[test]
+fn a_block_on_a_belt_with_a_breakaway_force_runs_the_stick_slip_cycle() {
+    // Carried by the belt (x' = vb) from x = 0 until k x = Fs at t1 = Fs/(k vb); slipping
+    // under Fk, x = Fk/k + (Fs - Fk)/k cos(s) + vb sin(s) (s = t - t1, m = k = 1), until
+    // x' = vb again after s = 2 pi - 2 atan((Fs - Fk)/vb); carried again until k x = Fs.
+    let run = run_src(
+        "param m = 1, k = 1, Fk = 0.5, Fs = 0.8, vb = 0.5
+coord x = 0, x' = 0.5
+T = 1/2*m*x'^2
+V = 1/2*k*x^2
+F(x) = friction(Fk, Fs, vb - x')
+sim stop = 12, print = 0.01, rtol = 1e-10, atol = 1e-12
+output x, x'
+",
+    );
+    let (vb, fs, fk) = (0.5f64, 0.8f64, 0.5f64);
+    let a = fs - fk;
+    let t1 = fs / vb;
+    let th = 2.0 * std::f64::consts::PI - 2.0 * (a / vb).atan();
+    let t2 = t1 + th;
+    let x2 = fk + a * th.cos() + vb * th.sin();
+    let t3 = t2 + (fs - x2) / vb;
+    let slip = |s: f64| (fk + a * s.cos() + vb * s.sin(), -a * s.sin() + vb * s.cos());
+    let analytic = |t: f64| {
+        if t <= t1 {
+            (vb * t, vb)
+        } else if t <= t2 {
+            slip(t - t1)
+        } else if t <= t3 {
+            (x2 + vb * (t - t2), vb)
+        } else {
+            slip(t - t3)
+        }
+    };
+    let mut worst = 0.0f64;
+    for row in &run.rows {
+        let (x, v) = analytic(row[0]);
+        worst = worst.max((row[1] - x).abs()).max((row[2] - v).abs());
+    }
+    eprintln!("stick-slip with breakaway: largest deviation {worst:e}");
+    assert!(worst < 1e-8, "largest deviation {worst:e}");
+    assert_eq!(run.stats.switches, 3, "breakaway, stick, breakaway");
+}

@@ -219,6 +219,18 @@ pub struct Init {
     pub span: Span,
 }
 
+/// A friction term `friction(Fk, Fs, w)`: the model's equations hold `sign(Fk, w)`, the
+/// kinetic friction while `w` slips; while `w` sticks the friction holds up to `|Fs|`.
+#[derive(Clone, Debug)]
+pub struct StaticFriction {
+    /// `Fk`, the kinetic friction's magnitude.
+    pub kinetic: ExprId,
+    /// `Fs`, the largest friction that holds the term stuck (the breakaway force).
+    pub limit: ExprId,
+    /// `w`, the (relative) velocity it acts on.
+    pub velocity: ExprId,
+}
+
 /// A checked model, ready for derivation.
 #[derive(Clone)]
 pub struct Model {
@@ -262,6 +274,9 @@ pub struct Model {
     pub inits: Vec<Init>,
     /// The events (`when` statements, one per element of a looped one), in order.
     pub events: Vec<Event>,
+    /// The `friction(Fk, Fs, w)` terms: static friction larger than the kinetic friction
+    /// `sign(Fk, w)` they elaborate to.
+    pub static_friction: Vec<StaticFriction>,
     /// The `sweep NAME = ...` statements, in order: the cases of `ergon sweep` without
     /// `--param`.
     pub sweeps: Vec<SweepDecl>,

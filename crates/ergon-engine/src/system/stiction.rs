@@ -11,9 +11,16 @@
 //! crosses when the applied force exceeds what the friction can hold, and the term breaks
 //! away in the direction in which `dw/dt` agrees with its new mode.
 
+use std::sync::Arc;
+
+use ergon_model::Model;
 use ergon_solve::SystemError;
+use ergon_sym::{ExprId, Func};
+use ergon_tape::{Evaluate, Interpreter, JitFunction, Program};
 
 use super::MechSystem;
+use crate::lower::{lower, DiscKey};
+use crate::pipeline::Backend;
 
 /// Relative mismatch above which the right-hand side does not count as affine in a mode.
 const AFFINE_TOL: f64 = 1e-8;
@@ -30,13 +37,140 @@ pub(crate) struct Slip {
     pub moving: bool,
 }
 
+/// The breakaway limits of `friction(Fk, Fs, w)` terms: one compiled program of
+/// `[t, q, q', s, params]` giving `|Fs|/|Fk|` for each, the largest `|μ|` that holds it.
+pub(crate) struct LimitCode {
+    program: Program,
+    jit: Option<JitFunction>,
+    /// For each output, the dynamics disc it limits.
+    discs: Vec<usize>,
+    /// Inputs before the parameters.
+    param_base: usize,
+}
+
+impl LimitCode {
+    /// The limits of the model's `friction` terms, each attached to the dynamics disc of
+    /// its velocity (`keys` of the lowered dynamics); `None` without any.
+    pub fn compile(
+        model: &mut Model,
+        keys: &[DiscKey],
+        backend: Backend,
+    ) -> Result<Option<Self>, String> {
+        if model.static_friction.is_empty() {
+            return Ok(None);
+        }
+        let mut roots = Vec::new();
+        let mut discs = Vec::new();
+        let records = model.static_friction.clone();
+        for r in &records {
+            let pool = &mut model.pool;
+            let same = |pool: &mut ergon_sym::Pool, e: ExprId| {
+                e == r.velocity || {
+                    let d = pool.sub(e, r.velocity);
+                    let d = pool.expand(d);
+                    pool.as_number(d).is_some_and(|v| v.to_f64() == 0.0)
+                }
+            };
+            let Some(k) = keys
+                .iter()
+                .position(|key| matches!(key, DiscKey::Sign(e) if same(pool, *e)))
+            else {
+                return Err(format!(
+                    "`friction(..., {})` is not a term of the equations of motion: its \
+                     sticking, which alone uses the breakaway force, is decided only in the \
+                     forces, energies and dissipation function",
+                    pool.display(r.velocity)
+                ));
+            };
+            let fs = pool
+                .func(Func::Abs, &[r.limit])
+                .map_err(|e| e.to_string())?;
+            let fk = pool
+                .func(Func::Abs, &[r.kinetic])
+                .map_err(|e| e.to_string())?;
+            roots.push(pool.div(fs, fk));
+            discs.push(k);
+        }
+        let mut inputs = vec![model.time];
+        inputs.extend(model.coords.iter().map(|c| c.q));
+        inputs.extend(model.coords.iter().map(|c| c.qd));
+        inputs.extend(model.states.iter().map(|s| s.symbol));
+        let param_base = inputs.len();
+        inputs.extend(model.params.iter().map(|p| p.symbol));
+        // Evaluated at points only, never inside a step: nothing is frozen.
+        let lowered = lower(&model.pool, &roots, &inputs, &[], false).map_err(|e| e.to_string())?;
+        let jit = match backend {
+            Backend::Jit => {
+                Some(JitFunction::compile(&lowered.program).map_err(|e| e.to_string())?)
+            }
+            Backend::Interpreter => None,
+        };
+        Ok(Some(LimitCode {
+            program: lowered.program,
+            jit,
+            discs,
+            param_base,
+        }))
+    }
+}
+
+/// The limits' evaluation buffers of one system.
+pub(crate) struct Limits {
+    eval: Box<dyn Evaluate>,
+    inputs: Vec<f64>,
+    outputs: Vec<f64>,
+    /// For each dynamics disc, its output.
+    of_disc: Vec<Option<usize>>,
+}
+
+impl Limits {
+    pub fn new(code: &Arc<LimitCode>, params: &[f64], n_discs: usize) -> Self {
+        let eval: Box<dyn Evaluate> = match &code.jit {
+            Some(j) => Box::new(j.clone()),
+            None => Box::new(Interpreter::new(&code.program).expect("a lowered program is valid")),
+        };
+        let mut inputs = vec![0.0; code.param_base + params.len()];
+        inputs[code.param_base..].copy_from_slice(params);
+        let mut of_disc = vec![None; n_discs];
+        for (o, &d) in code.discs.iter().enumerate() {
+            if let Some(slot) = of_disc.get_mut(d) {
+                *slot = Some(o);
+            }
+        }
+        Limits {
+            eval,
+            outputs: vec![0.0; code.program.outputs.len()],
+            inputs,
+            of_disc,
+        }
+    }
+
+    /// The largest `|μ|` that holds disc `k` stuck at `(t, y)`: `|Fs|/|Fk|`, or 1.
+    fn ratio(&mut self, t: f64, y: &[f64], k: usize) -> f64 {
+        let Some(o) = self.of_disc.get(k).copied().flatten() else {
+            return 1.0;
+        };
+        self.inputs[0] = t;
+        self.inputs[1..1 + y.len()].copy_from_slice(y);
+        self.eval.eval(&self.inputs, &mut self.outputs);
+        let r = self.outputs[o];
+        if r.is_finite() {
+            r
+        } else {
+            1.0
+        }
+    }
+}
+
 /// The sticking bookkeeping of a system.
 #[derive(Default)]
 pub(crate) struct Stiction {
     /// For each dynamics disc, its slip if it is the sign of one.
     slips: Vec<Option<Slip>>,
-    /// Stuck discs with their current mode value `μ`.
-    stuck: Vec<(usize, f64)>,
+    /// Stuck discs with their current mode value `μ` and the largest `|μ|` that holds them.
+    stuck: Vec<(usize, f64, f64)>,
+    /// The breakaway limits of `friction` terms, if there are any.
+    pub limits: Option<Limits>,
     /// The dynamics modes before the last re-derivation, to see which flipped.
     prev: Vec<f64>,
     /// Modes that the re-derivation must leave alone (stuck, or chosen at rest).
@@ -59,6 +193,7 @@ impl Stiction {
         Stiction {
             slips: slips.to_vec(),
             stuck: Vec::new(),
+            limits: None,
             prev: Vec::new(),
             fixed: vec![None; slips.len()],
         }
@@ -73,12 +208,17 @@ impl Stiction {
         !self.stuck.is_empty()
     }
 
-    /// The guard of disc `k` if it is stuck: `1 - |μ|`.
+    /// The guard of disc `k` if it is stuck: `limit - |μ|` (the limit is 1 but for a
+    /// `friction` term with a larger breakaway force).
     pub fn stuck_guard(&self, k: usize) -> Option<f64> {
         self.stuck
             .iter()
-            .find(|(d, _)| *d == k)
-            .map(|&(_, mu)| 1.0 - mu.abs())
+            .find(|(d, ..)| *d == k)
+            .map(|&(_, mu, limit)| limit - mu.abs())
+    }
+
+    fn ratio(&mut self, t: f64, y: &[f64], k: usize) -> f64 {
+        self.limits.as_mut().map_or(1.0, |l| l.ratio(t, y, k))
     }
 
     fn slip(&self, k: usize) -> &Slip {
@@ -135,6 +275,9 @@ impl MechSystem {
             return self.solve();
         }
         let discs: Vec<usize> = self.stiction.stuck.iter().map(|s| s.0).collect();
+        for i in 0..discs.len() {
+            self.stiction.stuck[i].2 = self.stiction.ratio(t, y, discs[i]);
+        }
         let k = discs.len();
         let drift: Vec<f64> = discs.iter().map(|&d| self.slip_drift(t, y, d)).collect();
         for &d in &discs {
@@ -200,7 +343,15 @@ impl MechSystem {
         if (a0 - 0.5 * (ap + am)).abs() > AFFINE_TOL * scale {
             return Rest::Unknown;
         }
-        if ap <= 0.0 && am >= 0.0 {
+        // dw/dt = a0 + μ·s: it sticks when the μ that makes it 0 is within the limit.
+        let s = 0.5 * (ap - am);
+        let limit = self.stiction.ratio(t, y, k);
+        let holds = if limit == 1.0 {
+            ap <= 0.0 && am >= 0.0
+        } else {
+            s < 0.0 && a0.abs() <= -s * limit
+        };
+        if holds {
             Rest::Stick
         } else if ap > 0.0 && (am >= 0.0 || ap >= -am) {
             Rest::Move(1.0)
@@ -229,11 +380,11 @@ impl MechSystem {
         self.stiction.prev = self.inputs[self.mode_base..].to_vec();
         self.stiction.fixed.fill(None);
         let mut kept = std::mem::take(&mut self.stiction.stuck);
-        kept.retain(|&(d, _)| {
+        kept.retain(|&(d, ..)| {
             let w = self.slip_value(t, y, d);
             w.abs() <= HOLD_TOL * self.slip_scale(y, d)
         });
-        for &(d, mu) in &kept {
+        for &(d, mu, _) in &kept {
             self.stiction.fixed[d] = Some(mu);
         }
         self.stiction.stuck = kept;
@@ -255,8 +406,8 @@ impl MechSystem {
                 .stiction
                 .stuck
                 .iter()
-                .partition(|&&(_, mu)| mu.abs() <= 1.0);
-            released = go.iter().map(|&(d, mu)| (d, mu.signum())).collect();
+                .partition(|&&(_, mu, limit)| mu.abs() <= limit);
+            released = go.iter().map(|&(d, mu, _)| (d, mu.signum())).collect();
             self.stiction.stuck = hold;
         }
         for (d, m) in released {
@@ -276,7 +427,7 @@ impl MechSystem {
             }
             match self.at_rest(t, y, d) {
                 Rest::Stick => {
-                    self.stiction.stuck.push((d, 0.0));
+                    self.stiction.stuck.push((d, 0.0, 1.0));
                     self.fix_mode(d, 0.0);
                     changed = true;
                 }
@@ -290,7 +441,7 @@ impl MechSystem {
         if self.stiction.any_stuck() {
             self.dynamics(t, y)?;
             for i in 0..self.stiction.stuck.len() {
-                let (d, mu) = self.stiction.stuck[i];
+                let (d, mu, _) = self.stiction.stuck[i];
                 self.fix_mode(d, mu);
             }
         }
@@ -341,7 +492,7 @@ impl MechSystem {
                         }
                     }
                 }
-                self.stiction.stuck.push((d, 0.0));
+                self.stiction.stuck.push((d, 0.0, 1.0));
             }
         }
         Ok(())

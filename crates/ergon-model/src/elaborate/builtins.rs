@@ -1,6 +1,8 @@
 //! Built-in functions that are not pool functions: sums and products over ranges, vector
 //! and matrix algebra, rotations, and the input signals `step`, `ramp`, `pulse`, `interp`
-//! (which elaborate to `if`s and `max`, so the switching machinery sees their corners).
+//! (which elaborate to `if`s and `max`, so the switching machinery sees their corners), and
+//! `friction(Fk, Fs, w)` (Coulomb friction with a breakaway force: `sign(Fk, w)` in the
+//! equations, `Fs` kept for the sticking).
 
 use ergon_sym::{CmpOp, ExprId, Func};
 use ergon_syntax::{BinOp, Expr, ExprKind, Span};
@@ -23,7 +25,7 @@ impl Elaborator<'_> {
             "sum" | "prod" | "norm" | "transpose" | "skew" | "rot_x" | "rot_y" | "rot_z"
             | "step" | "ramp" | "initial" => 1,
             "dot" | "cross" | "pulse" => 2,
-            "interp" => 3,
+            "interp" | "friction" => 3,
             "rot" => 4,
             _ if name
                 .strip_prefix("rot_")
@@ -163,6 +165,21 @@ impl Elaborator<'_> {
                 Some(Val::scalar(self.pool.ite(started, inner, zero)))
             }
             "interp" => self.interp(args, ctx),
+            "friction" => {
+                // Kinetic friction `sign(Fk, w)` in the equations; the static limit `Fs`
+                // is kept aside for the sticking, which alone uses it.
+                let fk = self.expr(&args[0], ctx);
+                let fs = self.expr(&args[1], ctx);
+                let w = self.expr(&args[2], ctx);
+                let (fk, fs, w) = (fk?, fs?, w?);
+                let e = self.pool.func(Func::Sign, &[fk, w]).ok()?;
+                self.static_friction.push(crate::StaticFriction {
+                    kinetic: fk,
+                    limit: fs,
+                    velocity: w,
+                });
+                Some(Val::scalar(e))
+            }
             _ => {
                 let seq = name.strip_prefix("rot_").unwrap_or_default();
                 let axes = value::sequence_axes(seq)?;

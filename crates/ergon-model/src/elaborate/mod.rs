@@ -101,6 +101,8 @@ enum Ctx {
 
 struct Elaborator<'a> {
     source: &'a str,
+    /// The `friction(Fk, Fs, w)` terms elaborated so far.
+    static_friction: Vec<crate::StaticFriction>,
     pool: Pool,
     diags: Vec<Diagnostic>,
     scope: HashMap<String, (Binding, Span)>,
@@ -186,6 +188,7 @@ pub fn elaborate_with(
         inputs: Vec::new(),
         opts: opts.clone(),
         expansion: 0,
+        static_friction: Vec::new(),
     };
     el.scope
         .insert("t".into(), (Binding::Time, Span::default()));
@@ -383,6 +386,7 @@ const FUNCTIONS: &[&str] = &[
     "tanh",
     "abs",
     "sign",
+    "friction",
     "aint",
     "min",
     "max",
@@ -490,6 +494,7 @@ impl Model {
             inputs: self.inputs.clone(),
             opts: ElabOptions::default(),
             expansion: 0,
+            static_friction: Vec::new(),
         };
         let result = el.expr(&expr, Ctx::Output);
         self.pool = std::mem::take(&mut el.pool);

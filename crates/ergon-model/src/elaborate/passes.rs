@@ -37,6 +37,8 @@ impl Elaborator<'_> {
             let mut init_roots: Vec<ExprId> =
                 inits.iter().flat_map(|i| i.residuals.clone()).collect();
             init_roots.extend(st.events.iter().flat_map(crate::event::Event::roots));
+            // A breakaway force is used by the sticking, not by the equations.
+            init_roots.extend(self.static_friction.iter().map(|f| f.limit));
             self.warn_unused_params(&st.forces, &outputs, &init_roots);
         }
         let families = self.model_families();
@@ -65,6 +67,7 @@ impl Elaborator<'_> {
             symbolic_inputs: self.opts.symbolic_inputs,
             inits,
             events: st.events,
+            static_friction: std::mem::take(&mut self.static_friction),
             sweeps: st.sweeps,
             response: st.response,
         })
