@@ -34,7 +34,10 @@ fn the_event_log_lists_every_impact_and_stats_count_them() {
         assert!(r[4].starts_with("y'="), "{r:?}");
     }
     let t1: f64 = rows[0][0].parse().unwrap();
-    assert!((t1 - (2.0f64 / 9.81).sqrt()).abs() < 1e-9, "first impact at {t1}");
+    assert!(
+        (t1 - (2.0f64 / 9.81).sqrt()).abs() < 1e-9,
+        "first impact at {t1}"
+    );
     let count = format!("event `y < 0` (line 12): {} times", rows.len());
     assert!(err.contains(&count), "{err}");
     let _ = std::fs::remove_dir_all(&dir);

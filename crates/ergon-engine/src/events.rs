@@ -42,6 +42,10 @@ impl Action {
     }
 }
 
+/// The state's derivative `rate(t, y, dy)` for the re-arming of a reset; false when it
+/// cannot be had.
+pub(crate) type Rate<'a> = dyn FnMut(f64, &[f64], &mut [f64]) -> bool + 'a;
+
 /// The compiled events of a model, shared by every system made from it.
 pub(crate) struct EventCode {
     program: Program,
@@ -248,13 +252,7 @@ impl EventPart {
     /// written into `y`. `rate(t, y, dy)` gives the state's derivative (false when it
     /// cannot): after its own reset, an event whose condition still holds but is moving
     /// towards false (the ball just below the floor, rising) is re-armed as false.
-    pub fn fire(
-        &mut self,
-        t: f64,
-        y: &mut [f64],
-        initial: bool,
-        rate: &mut dyn FnMut(f64, &[f64], &mut [f64]) -> bool,
-    ) -> bool {
+    pub fn fire(&mut self, t: f64, y: &mut [f64], initial: bool, rate: &mut Rate<'_>) -> bool {
         self.initialized = true;
         self.eval(t, y);
         let mut sets: Vec<(usize, f64)> = Vec::new();
@@ -331,13 +329,7 @@ impl EventPart {
     /// The events in `own` reset the state at `(t, y)`; those whose condition still holds
     /// there while the motion takes it to false count as false from here (see `offset`).
     /// The direction is that of the switching quantity a small step along the motion.
-    fn rearm_own(
-        &mut self,
-        t: f64,
-        y: &[f64],
-        own: &[usize],
-        rate: &mut dyn FnMut(f64, &[f64], &mut [f64]) -> bool,
-    ) {
+    fn rearm_own(&mut self, t: f64, y: &[f64], own: &[usize], rate: &mut Rate<'_>) {
         let ne = self.len();
         let still: Vec<(usize, f64)> = own
             .iter()

@@ -275,8 +275,8 @@ impl MechSystem {
             return self.solve();
         }
         let discs: Vec<usize> = self.stiction.stuck.iter().map(|s| s.0).collect();
-        for i in 0..discs.len() {
-            self.stiction.stuck[i].2 = self.stiction.ratio(t, y, discs[i]);
+        for (i, &d) in discs.iter().enumerate() {
+            self.stiction.stuck[i].2 = self.stiction.ratio(t, y, d);
         }
         let k = discs.len();
         let drift: Vec<f64> = discs.iter().map(|&d| self.slip_drift(t, y, d)).collect();

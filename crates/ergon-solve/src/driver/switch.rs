@@ -174,7 +174,7 @@ impl Run<'_> {
                     break;
                 };
                 // The smallest sample already shows the minimum: the guard stays clear.
-                if !(low < 0.5 * pts[1].1) {
+                if low.is_nan() || low >= 0.5 * pts[1].1 {
                     break;
                 }
                 if best.as_ref().is_some_and(|(b, _)| *b <= theta) {
@@ -414,7 +414,7 @@ fn parabola_minimum(p: &[(f64, f64); 3]) -> Option<(f64, f64)> {
     let [(x1, f1), (x2, f2), (x3, f3)] = *p;
     let (d1, d3) = (x2 - x1, x2 - x3);
     let den = d1 * (f2 - f3) - d3 * (f2 - f1);
-    if !(den.abs() > 0.0) {
+    if den == 0.0 || !den.is_finite() {
         return None;
     }
     let x = x2 - 0.5 * (d1 * d1 * (f2 - f3) - d3 * d3 * (f2 - f1)) / den;
