@@ -68,20 +68,33 @@ pub fn write_event_log(
     std::fs::write(path, event_log_csv(run, compiled, input))
 }
 
-/// The `--stats` lines of the events: `event `y < 0` (line 9): 43 times`.
+/// The `--stats` lines of the events: one per event that fired (`event `y < 0` (line 9): 43
+/// times`), then how many never fired (a family of limits is often many events).
 pub fn count_lines(run: &Run, compiled: &Compiled, input: &Input) -> Vec<String> {
-    run.event_counts
-        .iter()
-        .zip(&compiled.model.events)
-        .map(|(n, e)| {
-            format!(
-                "event `{}` (line {}): {n} {}",
-                e.what,
-                line_of(&input.text, e.span.start),
-                if *n == 1 { "time" } else { "times" }
-            )
-        })
-        .collect()
+    let mut lines = Vec::new();
+    let mut silent = 0;
+    for (n, e) in run.event_counts.iter().zip(&compiled.model.events) {
+        if *n == 0 {
+            silent += 1;
+            continue;
+        }
+        lines.push(format!(
+            "event `{}` (line {}): {n} {}",
+            e.what,
+            line_of(&input.text, e.span.start),
+            if *n == 1 { "time" } else { "times" }
+        ));
+    }
+    if silent > 0 {
+        let what = if silent == 1 { "event" } else { "events" };
+        let all = if silent == run.event_counts.len() && silent > 1 {
+            "all "
+        } else {
+            ""
+        };
+        lines.push(format!("{all}{silent} {what} never fired"));
+    }
+    lines
 }
 
 #[cfg(test)]
