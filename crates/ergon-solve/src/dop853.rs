@@ -161,3 +161,253 @@ pub const DOP853: Tableau = Tableau {
     fsal: false,
     dense: None,
 };
+
+/// Nodes of DOP853's three extra stages for its dense output (stages 14 to 16; stage 13 is
+/// f(t + h, y_new), the next step's first stage).
+const C_EXTRA: [f64; 3] = [0.1, 0.2, 0.777777777777777777777777777778e+00];
+
+/// Coefficients of the extra stages on the stages 1..=15 (index 0 is stage 1), from Hairer's
+/// dop853.f (HNW I, §II.6).
+const A_EXTRA: [[f64; 15]; 3] = [
+    [
+        5.61675022830479523392909219681e-2,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        2.53500210216624811088794765333e-1,
+        -2.46239037470802489917441475441e-1,
+        -1.24191423263816360469010140626e-1,
+        1.5329179827876569731206322685e-1,
+        8.20105229563468988491666602057e-3,
+        7.56789766054569976138603589584e-3,
+        -8.298e-3,
+        0.0,
+        0.0,
+    ],
+    [
+        3.18346481635021405060768473261e-2,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        2.83009096723667755288322961402e-2,
+        5.35419883074385676223797384372e-2,
+        -5.49237485713909884646569340306e-2,
+        0.0,
+        0.0,
+        -1.08347328697249322858509316994e-4,
+        3.82571090835658412954920192323e-4,
+        -3.40465008687404560802977114492e-4,
+        1.41312443674632500278074618366e-1,
+        0.0,
+    ],
+    [
+        -4.28896301583791923408573538692e-1,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -4.69762141536116384314449447206e0,
+        7.68342119606259904184240953878e0,
+        4.06898981839711007970213554331e0,
+        3.56727187455281109270669543021e-1,
+        0.0,
+        0.0,
+        0.0,
+        -1.39902416515901462129418009734e-3,
+        2.9475147891527723389556272149e0,
+        -9.15095847217987001081870187138e0,
+    ],
+];
+
+/// The weights d_{k,j} of the dense output's four last coefficients on the stages 1..=16.
+const D_DENSE: [[f64; 16]; 4] = [
+    [
+        -0.84289382761090128651353491142e+01,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.56671495351937776962531783590e+00,
+        -0.30689499459498916912797304727e+01,
+        0.23846676565120698287728149680e+01,
+        0.21170345824450282767155149946e+01,
+        -0.87139158377797299206789907490e+00,
+        0.22404374302607882758541771650e+01,
+        0.63157877876946881815570249290e+00,
+        -0.88990336451333310820698117400e-01,
+        0.18148505520854727256656404962e+02,
+        -0.91946323924783554000451984436e+01,
+        -0.44360363875948939664310572000e+01,
+    ],
+    [
+        0.10427508642579134603413151009e+02,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.24228349177525818288430175319e+03,
+        0.16520045171727028198505394887e+03,
+        -0.37454675472269020279518312152e+03,
+        -0.22113666853125306036270938578e+02,
+        0.77334326684722638389603898808e+01,
+        -0.30674084731089398182061213626e+02,
+        -0.93321305264302278729567221706e+01,
+        0.15697238121770843886131091075e+02,
+        -0.31139403219565177677282850411e+02,
+        -0.93529243588444783865713862664e+01,
+        0.35816841486394083752465898540e+02,
+    ],
+    [
+        0.19985053242002433820987653617e+02,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -0.38703730874935176555105901742e+03,
+        -0.18917813819516756882830838328e+03,
+        0.52780815920542364900561016686e+03,
+        -0.11573902539959630126141871134e+02,
+        0.68812326946963000169666922661e+01,
+        -0.10006050966910838403183860980e+01,
+        0.77771377980534432092869265740e+00,
+        -0.27782057523535084065932004339e+01,
+        -0.60196695231264120758267380846e+02,
+        0.84320405506677161018159903784e+02,
+        0.11992291136182789328035130030e+02,
+    ],
+    [
+        -0.25693933462703749003312586129e+02,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -0.15418974869023643374053993627e+03,
+        -0.23152937917604549567536039109e+03,
+        0.35763911791061412378285349910e+03,
+        0.93405324183624310003907691704e+02,
+        -0.37458323136451633156875139351e+02,
+        0.10409964950896230045147246184e+03,
+        0.29840293426660503123344363579e+02,
+        -0.43533456590011143754432175058e+02,
+        0.96324553959188282948394950600e+02,
+        -0.39177261675615439165231486172e+02,
+        -0.14972683625798562581422125276e+03,
+    ],
+];
+
+/// DOP853's dense output of order 7 (Hairer's CONTD8): four extra stages per step (the
+/// 13th, f(t + h, y_new), is the next step's first), computed only for a step whose
+/// interior is looked at (a print time inside it, or guards to watch).
+pub(crate) struct Dop853Dense {
+    n: usize,
+    /// Stages 13..=16, stage-major.
+    extra: Vec<f64>,
+    /// The coefficients r5..r8 of the interpolant, coefficient-major.
+    r: Vec<f64>,
+    ytmp: Vec<f64>,
+    /// The step `(t0, h)` the coefficients belong to.
+    ready: Option<(f64, f64)>,
+}
+
+impl Dop853Dense {
+    pub fn new(n: usize) -> Self {
+        Dop853Dense {
+            n,
+            extra: vec![0.0; 4 * n],
+            r: vec![0.0; 4 * n],
+            ytmp: vec![0.0; n],
+            ready: None,
+        }
+    }
+
+    /// Forgets the coefficients (a new step was taken).
+    pub fn invalidate(&mut self) {
+        self.ready = None;
+    }
+
+    /// Whether the coefficients are those of the step `(t0, h)`.
+    pub fn is_ready(&self, t0: f64, h: f64) -> bool {
+        self.ready == Some((t0, h))
+    }
+
+    /// f(t0 + h, y_new) of the prepared step: the next step's first stage.
+    pub fn end_derivative(&self) -> &[f64] {
+        &self.extra[..self.n]
+    }
+
+    /// Computes the extra stages and the coefficients for the step `(t0, y0, h)` whose 12
+    /// stages are `k` (stage-major) and whose end is `y_new`.
+    #[allow(clippy::needless_range_loop)] // component i of several stage arrays
+    pub fn prepare(
+        &mut self,
+        sys: &mut dyn crate::system::OdeSystem,
+        evals: &mut u64,
+        k: &[f64],
+        (t0, y0, h): (f64, &[f64], f64),
+        y_new: &[f64],
+    ) -> Result<(), crate::error::IntegrationError> {
+        let n = self.n;
+        let stage = |extra: &[f64], j: usize, i: usize| -> f64 {
+            if j < 12 {
+                k[j * n + i]
+            } else {
+                extra[(j - 12) * n + i]
+            }
+        };
+        {
+            let (k13, _) = self.extra.split_at_mut(n);
+            crate::rk::eval_rhs(sys, evals, t0 + h, y_new, k13)?;
+        }
+        for (e, (a, c)) in A_EXTRA.iter().zip(C_EXTRA).enumerate() {
+            for i in 0..n {
+                let mut s = 0.0;
+                for (j, &aj) in a.iter().enumerate().take(13 + e) {
+                    if aj != 0.0 {
+                        s += aj * stage(&self.extra, j, i);
+                    }
+                }
+                self.ytmp[i] = y0[i] + h * s;
+            }
+            let mut out = vec![0.0; n];
+            crate::rk::eval_rhs(sys, evals, t0 + c * h, &self.ytmp, &mut out)?;
+            self.extra[(1 + e) * n..(2 + e) * n].copy_from_slice(&out);
+        }
+        for (c, d) in D_DENSE.iter().enumerate() {
+            for i in 0..n {
+                let mut s = 0.0;
+                for (j, &dj) in d.iter().enumerate() {
+                    if dj != 0.0 {
+                        s += dj * stage(&self.extra, j, i);
+                    }
+                }
+                self.r[c * n + i] = h * s;
+            }
+        }
+        self.ready = Some((t0, h));
+        Ok(())
+    }
+
+    /// The interpolant at t0 + θh of the prepared step: y0 + θ(r2 + (1−θ)(r3 + θ(r4 +
+    /// (1−θ)(r5 + θ(r6 + (1−θ)(r7 + θ r8)))))), with r2 = y1 − y0, r3 = h k1 − r2,
+    /// r4 = r2 − h k13 − r3.
+    pub fn eval(&self, k1: &[f64], y0: &[f64], y_new: &[f64], h: f64, theta: f64, out: &mut [f64]) {
+        let n = self.n;
+        let s1 = 1.0 - theta;
+        for i in 0..n {
+            let r2 = y_new[i] - y0[i];
+            let r3 = h * k1[i] - r2;
+            let r4 = r2 - h * self.extra[i] - r3;
+            let r = |c: usize| self.r[c * n + i];
+            out[i] = y0[i]
+                + theta
+                    * (r2
+                        + s1 * (r3
+                            + theta
+                                * (r4
+                                    + s1 * (r(0) + theta * (r(1) + s1 * (r(2) + theta * r(3)))))));
+        }
+    }
+}

@@ -34,11 +34,12 @@ pub type Observer<'a> = dyn FnMut(f64, &[f64], Option<&[f64]>) -> Flow + 'a;
 /// [`Flow::Stop`].
 ///
 /// With an adaptive method that has a continuous extension of its own order class
-/// (Dormand–Prince 5(4), and `auto` while it runs it), the steps are chosen by the error
-/// control alone and the print times are read off each step's continuous extension, so the
-/// print interval changes neither the steps nor where switches and events are found. The
-/// other methods land a step on every print time (the LEANS methods' NMAX is relative to
-/// the print interval; RODAS4's dense output is of order 3 only).
+/// (Dormand–Prince 5(4), and `auto` while it runs it; DOP853, order 7), the steps are
+/// chosen by the error control alone and the print times are read off each step's
+/// continuous extension, so the print interval changes neither the steps nor where
+/// switches and events are found. The other methods land a step on every print time (the
+/// LEANS methods' NMAX is relative to the print interval; RODAS4's dense output is of
+/// order 3 only).
 pub fn integrate(
     sys: &mut dyn OdeSystem,
     y0: &[f64],
@@ -117,6 +118,7 @@ fn start<'a>(
         g_new: vec![0.0; ng],
         g_tmp: vec![0.0; ng],
         herm: Hermite::new(n),
+        herm_for: (f64::NAN, f64::NAN),
         stats: Stats::default(),
         last_switch: f64::NEG_INFINITY,
         small_switches: 0,
@@ -149,6 +151,8 @@ struct Run<'a> {
     g_new: Vec<f64>,
     g_tmp: Vec<f64>,
     herm: Hermite,
+    /// The step `(t0, t_end)` whose interpolant `herm` holds.
+    herm_for: (f64, f64),
     stats: Stats,
     last_switch: f64,
     small_switches: u32,
@@ -197,6 +201,16 @@ impl Run<'_> {
             if self.sched.done {
                 break;
             }
+        }
+        Ok(())
+    }
+
+    /// Prepares the continuous extension of the step just taken to `t_end` (DOP853's extra
+    /// stages; nothing for a method whose extension is free or that has none).
+    fn prepare_dense(&mut self, t_end: f64) -> Result<(), IntegrationError> {
+        let (t0, h) = (self.t, t_end - self.t);
+        if let Some(rk) = self.stepper.explicit_mut() {
+            rk.prepare_dense(self.sys, t0, &self.y, h)?;
         }
         Ok(())
     }
@@ -340,6 +354,13 @@ impl Run<'_> {
         }
         self.stats.steps += 1;
         let t_end = if landing { target } else { self.t + h };
+        // DOP853's extension costs four evaluations: only for a step whose inside is
+        // looked at (guards to watch, a row to print).
+        let inside_wanted =
+            !self.g_cur.is_empty() || (self.prints_dense() && self.sched.current() < t_end);
+        if inside_wanted {
+            self.prepare_dense(t_end)?;
+        }
         if !self.g_cur.is_empty() && self.check_switch(t_end, observer)? {
             return Ok(());
         }
@@ -351,10 +372,11 @@ impl Run<'_> {
             (Some(test), Some(rk)) => test.observe(rk, h),
             _ => false,
         };
+        let t_start = self.t;
         self.t = t_end;
         std::mem::swap(&mut self.y, self.stepper.y_new_mut());
         std::mem::swap(&mut self.g_cur, &mut self.g_new);
-        self.k1_valid = self.stepper.advance();
+        self.k1_valid = self.stepper.advance(t_start, t_end - t_start);
         if stiff {
             self.switch_to_stiff();
         }

@@ -40,6 +40,8 @@ pub(crate) struct RkEngine {
     pub err3: Vec<f64>,
     /// Right-hand-side evaluation count.
     pub evals: u64,
+    /// DOP853's dense output (extra stages, computed on demand).
+    hi_dense: Option<Box<crate::dop853::Dop853Dense>>,
 }
 
 impl RkEngine {
@@ -53,6 +55,8 @@ impl RkEngine {
             err: vec![0.0; n],
             err3: vec![0.0; n],
             evals: 0,
+            hi_dense: matches!(tab.error, ErrorEstimate::Dop853 { .. })
+                .then(|| Box::new(crate::dop853::Dop853Dense::new(n))),
         }
     }
 
@@ -93,6 +97,9 @@ impl RkEngine {
     ) -> Result<(), IntegrationError> {
         let n = self.n;
         let tab = self.tab;
+        if let Some(d) = self.hi_dense.as_mut() {
+            d.invalidate();
+        }
         for i in 1..tab.stages() {
             let (done, rest) = self.k.split_at_mut(i * n);
             self.ytmp.copy_from_slice(y);
@@ -208,16 +215,53 @@ impl Hermite {
 }
 
 impl RkEngine {
-    /// Whether the tableau has a continuous extension (`dense`).
+    /// Whether the tableau has a continuous extension (`dense`): Dormand–Prince 5(4)'s,
+    /// free, or DOP853's, which [`prepare_dense`](Self::prepare_dense) computes.
     pub fn has_dense(&self) -> bool {
-        self.tab.dense.is_some() && self.tab.fsal
+        (self.tab.dense.is_some() && self.tab.fsal) || self.hi_dense.is_some()
+    }
+
+    /// Makes the continuous extension of the last step `(t0, y0, h)` available: DOP853's
+    /// four extra stages (once per step); nothing for Dormand–Prince 5(4).
+    pub fn prepare_dense(
+        &mut self,
+        sys: &mut dyn OdeSystem,
+        t0: f64,
+        y0: &[f64],
+        h: f64,
+    ) -> Result<(), IntegrationError> {
+        let Some(d) = self.hi_dense.as_mut() else {
+            return Ok(());
+        };
+        if d.is_ready(t0, h) {
+            return Ok(());
+        }
+        d.prepare(sys, &mut self.evals, &self.k, (t0, y0, h), &self.y_new)
+    }
+
+    /// After an accepted step whose DOP853 extension was prepared: its 13th stage,
+    /// f(t0 + h, y_new), becomes the next first stage; true when it did.
+    pub fn reuse_end_derivative(&mut self, t0: f64, h: f64) -> bool {
+        let n = self.n;
+        match &self.hi_dense {
+            Some(d) if d.is_ready(t0, h) => {
+                self.k[..n].copy_from_slice(d.end_derivative());
+                true
+            }
+            _ => false,
+        }
     }
 
     /// The continuous extension of the last step (t0, y0) → (t0 + h, `y_new`) at
-    /// t0 + θh, in Shampine's form: y0 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5))) with
+    /// t0 + θh: DOP853's of order 7 (after `prepare_dense`), else Dormand–Prince's in
+    /// Shampine's form: y0 + θ(r2 + (1−θ)(r3 + θ(r4 + (1−θ) r5))) with
     /// r2 = y1 − y0, r3 = h k1 − r2, r4 = r2 − h k_last − r3 and r5 = h Σ d_j k_j.
     /// Needs the stages of that step (call before `fsal_advance`) and `has_dense`.
     pub fn dense(&self, y0: &[f64], h: f64, theta: f64, out: &mut [f64]) {
+        if let Some(d) = &self.hi_dense {
+            d.eval(self.k1(), y0, &self.y_new, h, theta, out);
+            return;
+        }
         let Some(d) = self.tab.dense else {
             return;
         };

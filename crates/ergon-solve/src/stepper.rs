@@ -124,14 +124,24 @@ impl Stepper {
         }
     }
 
-    /// After an accepted step: true when the next start point is already prepared (FSAL).
-    pub fn advance(&mut self) -> bool {
+    /// After an accepted step `(t0, h)`: true when the next start point is already
+    /// prepared (FSAL, or DOP853's extension computed f at the step's end).
+    pub fn advance(&mut self, t0: f64, h: f64) -> bool {
         match self {
             Stepper::Explicit(rk) if rk.tab.fsal => {
                 rk.fsal_advance();
                 true
             }
+            Stepper::Explicit(rk) => rk.reuse_end_derivative(t0, h),
             _ => false,
+        }
+    }
+
+    /// The explicit engine, to prepare its continuous extension.
+    pub fn explicit_mut(&mut self) -> Option<&mut RkEngine> {
+        match self {
+            Stepper::Explicit(rk) => Some(rk),
+            Stepper::Rosenbrock(_) => None,
         }
     }
 

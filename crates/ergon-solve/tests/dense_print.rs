@@ -1,6 +1,6 @@
-//! Printing from the continuous extension: the steps are the error control's alone, the
-//! print interval changes neither them nor the switches, and the printed rows are as
-//! accurate as the steps.
+//! Printing from the continuous extension (Dormand–Prince 5(4)'s of order 4, DOP853's of
+//! order 7): the steps are the error control's alone, the print interval changes neither
+//! them nor the switches, and the printed rows are as accurate as the steps.
 
 use ergon_solve::{integrate, Flow, Method, OdeSystem, Settings, SystemError};
 
@@ -44,35 +44,50 @@ fn rows(sys: &mut dyn OdeSystem, y0: &[f64], s: &Settings) -> (Vec<(f64, Vec<f64
 
 #[test]
 fn the_print_interval_does_not_choose_the_steps() {
-    let mut counts = Vec::new();
-    for print in [0.002, 0.37, 1.0, 50.0] {
-        let s = Settings {
-            t1: 50.0,
-            print_interval: print,
-            method: Method::Dopri5,
-            ..Settings::default()
-        };
-        let (r, steps, evals) = rows(&mut Duffing, &[1.0, 0.0], &s);
-        // Every t0 + k·print, and t1 when it is not one of them.
-        assert_eq!(
-            r.len(),
-            (50.0 / print - 1e-9).ceil() as usize + 1,
-            "print {print}"
+    for method in [Method::Dopri5, Method::Dop853] {
+        let mut counts = Vec::new();
+        for print in [0.002, 0.37, 1.0, 50.0] {
+            let s = Settings {
+                t1: 50.0,
+                print_interval: print,
+                method,
+                ..Settings::default()
+            };
+            let (r, steps, evals) = rows(&mut Duffing, &[1.0, 0.0], &s);
+            // Every t0 + k·print, and t1 when it is not one of them.
+            assert_eq!(
+                r.len(),
+                (50.0 / print - 1e-9).ceil() as usize + 1,
+                "print {print}"
+            );
+            counts.push((steps, evals));
+        }
+        // Landing on every print time of 0.002 took 25,000 steps.
+        assert!(counts[0].0 < 1000, "{method:?}: {counts:?}");
+        let steps: Vec<u64> = counts.iter().map(|c| c.0).collect();
+        assert!(
+            steps.windows(2).all(|w| w[0] == w[1]),
+            "{method:?}: {counts:?}"
         );
-        counts.push((steps, evals));
+        if method == Method::Dopri5 {
+            // Its extension is free: not one evaluation more.
+            assert!(counts.windows(2).all(|w| w[0] == w[1]), "{counts:?}");
+        }
     }
-    // Landing on every print time of 0.002 took 25,000 steps.
-    assert!(counts[0].0 < 1000, "{counts:?}");
-    assert!(counts.windows(2).all(|w| w[0] == w[1]), "{counts:?}");
 }
 
 #[test]
 fn rows_from_the_extension_are_as_accurate_as_the_steps() {
-    for rtol in [1e-6, 1e-10] {
+    for (method, rtol) in [
+        (Method::Dopri5, 1e-6),
+        (Method::Dopri5, 1e-10),
+        (Method::Dop853, 1e-6),
+        (Method::Dop853, 1e-12),
+    ] {
         let s = |print: f64| Settings {
             t1: 20.0,
             print_interval: print,
-            method: Method::Dopri5,
+            method,
             rtol,
             atol: rtol * 1e-2,
             ..Settings::default()
@@ -87,7 +102,7 @@ fn rows_from_the_extension_are_as_accurate_as_the_steps() {
         let (coarse, ..) = rows(&mut Oscillator, &[0.0, 1.0], &s(20.0));
         let (t, y) = coarse.last().unwrap();
         let at_end = (y[0] - t.sin()).abs().max((y[1] - t.cos()).abs());
-        eprintln!("rtol {rtol:e}: rows {worst:.2e}, step end {at_end:.2e}");
+        eprintln!("{method:?} rtol {rtol:e}: rows {worst:.2e}, step end {at_end:.2e}");
         assert!(
             worst < 100.0 * rtol,
             "rtol {rtol:e}: worst row error {worst:e}"
@@ -108,7 +123,7 @@ fn rows_from_the_extension_are_as_accurate_as_the_steps() {
 
 #[test]
 fn fixed_step_and_landing_methods_still_land_on_every_print_time() {
-    for method in [Method::Rk4, Method::Leans(3), Method::Rodas, Method::Dop853] {
+    for method in [Method::Rk4, Method::Leans(3), Method::Rodas] {
         let s = Settings {
             t1: 1.0,
             print_interval: 0.1,

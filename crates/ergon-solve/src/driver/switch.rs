@@ -39,13 +39,18 @@ impl Run<'_> {
         let dense = self.stepper.explicit().is_some_and(|rk| rk.has_dense());
         // A guard that is >= 0 at both ends may still have gone below zero inside the step
         // (a ball's whole flight within one step): its values inside are looked at too.
-        let inside = match (crossed, dense) {
-            (true, _) | (false, false) => None,
-            (false, true) => self.crossing_inside(t_end)?,
+        let inside = if crossed {
+            None
+        } else {
+            self.crossing_inside(t_end)?
         };
         if !crossed && inside.is_none() {
             return Ok(false);
         }
+        let (t_right, g_right) = match inside {
+            Some((t, g)) => (t, g),
+            None => (t_end, self.g_new.clone()),
+        };
         let (t0, h) = (self.t, t_end - self.t);
         // On the extension a trial point costs guard evaluations only, so the crossing is
         // pinned down to a hundredth of what a trial step costs on true steps (the steps
@@ -53,13 +58,9 @@ impl Run<'_> {
         let rel = if dense { DENSE_TOL } else { STEPS_TOL };
         let tol = (1e-12 * t0.abs().max(1.0)).max(rel * h);
         let located = if dense {
-            let (t_right, g_right) = match inside {
-                Some((t, g)) => (t, g),
-                None => (t_end, self.g_new.clone()),
-            };
             self.locate_on_dense(t_end, t_right, &g_right, tol, observer)?
         } else {
-            self.locate_on_steps(t_end, tol)?
+            self.locate_on_steps(t_end, t_right, &g_right, tol)?
         };
         let Some(cross) = located else {
             return Ok(false);
@@ -119,88 +120,60 @@ impl Run<'_> {
     }
 
     /// For a step whose guards are all >= 0 at both ends: the earliest point found inside
-    /// it, on its continuous extension, where a guard that was >= 0 at the start is < 0,
-    /// with the guards there. The extension is sampled at a quarter, a half and three
-    /// quarters of the step; where a guard's smallest sample lies between two larger ones
-    /// and the parabola through the three dips well below it (the samples do not resolve
-    /// the minimum), the minimum is refined by successive parabolic interpolation, so a
-    /// guard that dips below zero and back within a fraction of a step is seen. Costs three
-    /// guard evaluations a step (a few more near a minimum close to zero), no right-hand
-    /// side.
+    /// it where a guard that was >= 0 at the start is < 0, with the guards there, on the
+    /// step's interpolant (dopri5's continuous extension, RODAS4's dense output, else the
+    /// cubic Hermite interpolant of the step, which costs one right-hand side for a method
+    /// that is not FSAL). See [`dip_on_interpolant`].
     fn crossing_inside(&mut self, t_end: f64) -> Result<Option<(f64, Vec<f64>)>, IntegrationError> {
         let (t0, h) = (self.t, t_end - self.t);
-        let Some(rk) = self.stepper.explicit() else {
-            return Ok(None);
-        };
-        let ng = self.g_cur.len();
-        let mut y = vec![0.0; self.y.len()];
-        let g_start = &self.g_cur;
-        let crossing = |g: &[f64]| g_start.iter().zip(g).any(|(&a, &v)| a >= 0.0 && v < 0.0);
-        let sys = &mut *self.sys;
+        let explicit_dense = self.stepper.explicit().is_some_and(|rk| rk.has_dense());
+        if !explicit_dense && self.stepper.rosenbrock().is_none() {
+            self.fill_hermite(t_end)?;
+        }
         let y0 = &self.y;
-        let mut at = |theta: f64| -> Result<Vec<f64>, IntegrationError> {
-            let t = t0 + theta * h;
-            let mut g = vec![0.0; ng];
-            rk.dense(y0, h, theta, &mut y);
-            sys.guards(t, &y, &mut g)
-                .map_err(|e| IntegrationError::system(t, &y, e))?;
-            Ok(g)
-        };
-        let thetas = [0.0, 0.25, 0.5, 0.75, 1.0];
-        let mut values = vec![g_start.clone()];
-        for &theta in &thetas[1..4] {
-            let g = at(theta)?;
-            if crossing(&g) {
-                return Ok(Some((t0 + theta * h, g)));
-            }
-            values.push(g);
+        let herm = &self.herm;
+        let stepper = &self.stepper;
+        let mut interp =
+            |theta: f64, out: &mut [f64]| match (stepper.explicit(), stepper.rosenbrock()) {
+                (Some(rk), _) if explicit_dense => rk.dense(y0, h, theta, out),
+                (_, Some(ros)) => ros.dense(t0 + theta * h, y0, out),
+                _ => herm.eval(t0 + theta * h, out),
+            };
+        dip_on_interpolant(
+            &mut *self.sys,
+            &mut interp,
+            (&self.g_cur, &self.g_new),
+            (t0, h),
+        )
+    }
+
+    /// The cubic Hermite interpolant of the explicit step just taken to `t_end`, once per
+    /// step (its end slope is the FSAL stage, or one right-hand side).
+    fn fill_hermite(&mut self, t_end: f64) -> Result<(), IntegrationError> {
+        let t0 = self.t;
+        if self.herm_for == (t0, t_end) {
+            return Ok(());
         }
-        values.push(self.g_new.clone());
-        let mut best: Option<(f64, Vec<f64>)> = None;
-        for j in (0..ng).filter(|&j| g_start[j] >= 0.0) {
-            let i = (1..4)
-                .min_by(|&a, &b| values[a][j].total_cmp(&values[b][j]))
-                .expect("three samples");
-            let mut pts = [
-                (thetas[i - 1], values[i - 1][j]),
-                (thetas[i], values[i][j]),
-                (thetas[i + 1], values[i + 1][j]),
-            ];
-            if !(pts[1].1 <= pts[0].1 && pts[1].1 <= pts[2].1) {
-                continue;
-            }
-            for _ in 0..MINIMUM_REFINEMENTS {
-                let Some((theta, low)) = parabola_minimum(&pts) else {
-                    break;
-                };
-                // The smallest sample already shows the minimum: the guard stays clear.
-                if low.is_nan() || low >= 0.5 * pts[1].1 {
-                    break;
-                }
-                if best.as_ref().is_some_and(|(b, _)| *b <= theta) {
-                    break;
-                }
-                let g = at(theta)?;
-                if crossing(&g) {
-                    best = Some((theta, g));
-                    break;
-                }
-                let v = g[j];
-                // Keep the three points that bracket the smallest value.
-                pts = if theta < pts[1].0 {
-                    if v <= pts[1].1 {
-                        [pts[0], (theta, v), pts[1]]
-                    } else {
-                        [(theta, v), pts[1], pts[2]]
-                    }
-                } else if v <= pts[1].1 {
-                    [pts[1], (theta, v), pts[2]]
-                } else {
-                    [pts[0], pts[1], (theta, v)]
-                };
-            }
+        self.herm.t0 = t0;
+        self.herm.h = t_end - t0;
+        self.herm.y0.copy_from_slice(&self.y);
+        self.herm.f0.copy_from_slice(self.stepper.f0());
+        self.herm.y1.copy_from_slice(self.stepper.y_new());
+        if let Some(f1) = self.stepper.fsal_derivative() {
+            self.herm.f1.copy_from_slice(f1);
+        } else {
+            let stepper = &mut self.stepper;
+            let y_new = stepper.y_new().to_vec();
+            eval_rhs(
+                self.sys,
+                stepper.evals_mut(),
+                t_end,
+                &y_new,
+                &mut self.herm.f1,
+            )?;
         }
-        Ok(best.map(|(theta, g)| (t0 + theta * h, g)))
+        self.herm_for = (t0, t_end);
+        Ok(())
     }
 
     /// Locates the crossing on the step's own continuous extension, in the bracket from the
@@ -249,32 +222,18 @@ impl Run<'_> {
     fn locate_on_steps(
         &mut self,
         t_end: f64,
+        t_right: f64,
+        g_right: &[f64],
         tol: f64,
     ) -> Result<Option<Crossing>, IntegrationError> {
         let (t0, h) = (self.t, t_end - self.t);
 
         // Phase 1: on an interpolant of the step: RODAS4's own dense output, or the cubic
-        // Hermite one of an explicit step (free for FSAL tableaux).
+        // Hermite one of an explicit step (free for FSAL tableaux). The bracket ends at
+        // `t_right`: the step's end, or a point inside it where a guard is already < 0.
         let stiff = self.stepper.rosenbrock().is_some();
         if !stiff {
-            self.herm.t0 = t0;
-            self.herm.h = h;
-            self.herm.y0.copy_from_slice(&self.y);
-            self.herm.f0.copy_from_slice(self.stepper.f0());
-            self.herm.y1.copy_from_slice(self.stepper.y_new());
-            if let Some(f1) = self.stepper.fsal_derivative() {
-                self.herm.f1.copy_from_slice(f1);
-            } else {
-                let stepper = &mut self.stepper;
-                let y_new = stepper.y_new().to_vec();
-                eval_rhs(
-                    self.sys,
-                    stepper.evals_mut(),
-                    t_end,
-                    &y_new,
-                    &mut self.herm.f1,
-                )?;
-            }
+            self.fill_hermite(t_end)?;
         }
         let herm = &self.herm;
         let dense = self.stepper.rosenbrock();
@@ -285,13 +244,13 @@ impl Run<'_> {
                 Some(ros) => ros.dense(t, y_start, y),
                 None => herm.eval(t, y),
             },
-            (&self.g_cur, &self.g_new),
+            (&self.g_cur, g_right),
             &mut self.g_tmp,
-            (t0, t_end),
+            (t0, t_right),
             tol,
         )?;
         let mut ga = self.g_cur.clone();
-        let mut gb = self.g_new.clone();
+        let mut gb = g_right.to_vec();
         let sys = &mut *self.sys;
         // Phase 2: on true RK steps from t0, so the switch point is a genuine RK solution.
         // Each evaluation is a whole step, so it starts where phase 1 ended: one step to the
@@ -307,7 +266,7 @@ impl Run<'_> {
             sys.guards(t, stepper.y_new(), g)
                 .map_err(|e| IntegrationError::system(t, stepper.y_new(), e))
         };
-        let (mut ta, mut tb) = (t0, t_end);
+        let (mut ta, mut tb) = (t0, t_right);
         // A true step that has crossed is the switch point when every guard it crossed went
         // through zero at most `close` before its end (by the interpolant's slope, or for
         // another guard the secant over the step). The RK solution's own crossing time is
@@ -426,4 +385,86 @@ fn parabola_minimum(p: &[(f64, f64); 3]) -> Option<(f64, f64)> {
         + f2 * (x - x1) * (x - x3) / ((x2 - x1) * (x2 - x3))
         + f3 * (x - x1) * (x - x2) / ((x3 - x1) * (x3 - x2));
     Some((x, f))
+}
+
+/// The earliest point found inside a step `(t0, h)` where a guard that was >= 0 at its
+/// start (`g_start`; `g_end` at its end) is < 0, with the guards there, on the step's
+/// interpolant `interp(θ, y)`. It is sampled at a quarter, a half and three quarters of
+/// the step; where a guard's smallest sample lies between two larger ones and the parabola
+/// through the three dips well below it (the samples do not resolve the minimum), the
+/// minimum is refined by successive parabolic interpolation, so a guard that dips below
+/// zero and back within a fraction of a step is seen. Costs three guard evaluations a step
+/// (a few more near a minimum close to zero), no right-hand side.
+fn dip_on_interpolant(
+    sys: &mut dyn OdeSystem,
+    interp: &mut dyn FnMut(f64, &mut [f64]),
+    (g_start, g_end): (&[f64], &[f64]),
+    (t0, h): (f64, f64),
+) -> Result<Option<(f64, Vec<f64>)>, IntegrationError> {
+    let ng = g_start.len();
+    let mut y = vec![0.0; sys.dim()];
+    let crossing = |g: &[f64]| g_start.iter().zip(g).any(|(&a, &v)| a >= 0.0 && v < 0.0);
+    let mut at = |theta: f64| -> Result<Vec<f64>, IntegrationError> {
+        let t = t0 + theta * h;
+        let mut g = vec![0.0; ng];
+        interp(theta, &mut y);
+        sys.guards(t, &y, &mut g)
+            .map_err(|e| IntegrationError::system(t, &y, e))?;
+        Ok(g)
+    };
+    let thetas = [0.0, 0.25, 0.5, 0.75, 1.0];
+    let mut values = vec![g_start.to_vec()];
+    for &theta in &thetas[1..4] {
+        let g = at(theta)?;
+        if crossing(&g) {
+            return Ok(Some((t0 + theta * h, g)));
+        }
+        values.push(g);
+    }
+    values.push(g_end.to_vec());
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    for j in (0..ng).filter(|&j| g_start[j] >= 0.0) {
+        let i = (1..4)
+            .min_by(|&a, &b| values[a][j].total_cmp(&values[b][j]))
+            .expect("three samples");
+        let mut pts = [
+            (thetas[i - 1], values[i - 1][j]),
+            (thetas[i], values[i][j]),
+            (thetas[i + 1], values[i + 1][j]),
+        ];
+        if !(pts[1].1 <= pts[0].1 && pts[1].1 <= pts[2].1) {
+            continue;
+        }
+        for _ in 0..MINIMUM_REFINEMENTS {
+            let Some((theta, low)) = parabola_minimum(&pts) else {
+                break;
+            };
+            // The smallest sample already shows the minimum: the guard stays clear.
+            if low.is_nan() || low >= 0.5 * pts[1].1 {
+                break;
+            }
+            if best.as_ref().is_some_and(|(b, _)| *b <= theta) {
+                break;
+            }
+            let g = at(theta)?;
+            if crossing(&g) {
+                best = Some((theta, g));
+                break;
+            }
+            let v = g[j];
+            // Keep the three points that bracket the smallest value.
+            pts = if theta < pts[1].0 {
+                if v <= pts[1].1 {
+                    [pts[0], (theta, v), pts[1]]
+                } else {
+                    [(theta, v), pts[1], pts[2]]
+                }
+            } else if v <= pts[1].1 {
+                [pts[1], (theta, v), pts[2]]
+            } else {
+                [pts[0], pts[1], (theta, v)]
+            };
+        }
+    }
+    Ok(best.map(|(theta, g)| (t0 + theta * h, g)))
 }
