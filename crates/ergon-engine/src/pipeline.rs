@@ -113,6 +113,15 @@ pub enum EngineError {
     /// Compilation failed (an internal error).
     #[error("compilation failed: {0}")]
     Compile(String),
+    /// A construct is used where it cannot work (a `friction` term outside the equations
+    /// of motion).
+    #[error("{message}")]
+    Unsupported {
+        /// What and why.
+        message: String,
+        /// Where it was written.
+        span: Option<Span>,
+    },
     /// The system could not be linearized at the requested point.
     #[error("cannot linearize: {0}")]
     Linearize(String),
@@ -143,6 +152,7 @@ impl EngineError {
                 "this `init`",
                 Some("give other starting values (the written initial values, or `--set NAME=VALUE`), or check that the equations have a real solution".to_string()),
             ),
+            EngineError::Unsupported { span: Some(s), .. } => (*s, "here", None),
             EngineError::UnknownMethod { span: Some(s), .. } => (
                 *s,
                 "not a method",
@@ -420,9 +430,7 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
             _ => None,
         })
         .collect();
-    let limits = LimitCode::compile(&mut model, &lowered.keys, backend)
-        .map_err(EngineError::Compile)?
-        .map(Arc::new);
+    let limits = LimitCode::compile(&mut model, &lowered.keys, backend)?.map(Arc::new);
     let events = EventCode::compile(&model, backend)
         .map_err(EngineError::Compile)?
         .map(Arc::new);

@@ -229,6 +229,8 @@ pub struct StaticFriction {
     pub limit: ExprId,
     /// `w`, the (relative) velocity it acts on.
     pub velocity: ExprId,
+    /// The call.
+    pub span: Span,
 }
 
 /// A checked model, ready for derivation.

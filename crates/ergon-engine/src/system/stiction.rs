@@ -20,7 +20,7 @@ use ergon_tape::{Evaluate, Interpreter, JitFunction, Program};
 
 use super::MechSystem;
 use crate::lower::{lower, DiscKey};
-use crate::pipeline::Backend;
+use crate::pipeline::{Backend, EngineError};
 
 /// Relative mismatch above which the right-hand side does not count as affine in a mode.
 const AFFINE_TOL: f64 = 1e-8;
@@ -55,7 +55,8 @@ impl LimitCode {
         model: &mut Model,
         keys: &[DiscKey],
         backend: Backend,
-    ) -> Result<Option<Self>, String> {
+    ) -> Result<Option<Self>, EngineError> {
+        let internal = |e: String| EngineError::Compile(e);
         if model.static_friction.is_empty() {
             return Ok(None);
         }
@@ -75,19 +76,22 @@ impl LimitCode {
                 .iter()
                 .position(|key| matches!(key, DiscKey::Sign(e) if same(pool, *e)))
             else {
-                return Err(format!(
-                    "`friction(..., {})` is not a term of the equations of motion: its \
-                     sticking, which alone uses the breakaway force, is decided only in the \
-                     forces, energies and dissipation function",
-                    pool.display(r.velocity)
-                ));
+                return Err(EngineError::Unsupported {
+                    message: format!(
+                        "`friction(..., {})` is not a term of the equations of motion: its \
+                         sticking, which alone uses the breakaway force, is decided only in \
+                         the forces, energies and dissipation function",
+                        pool.display(r.velocity)
+                    ),
+                    span: Some(r.span),
+                });
             };
             let fs = pool
                 .func(Func::Abs, &[r.limit])
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| internal(e.to_string()))?;
             let fk = pool
                 .func(Func::Abs, &[r.kinetic])
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| internal(e.to_string()))?;
             roots.push(pool.div(fs, fk));
             discs.push(k);
         }
@@ -98,10 +102,11 @@ impl LimitCode {
         let param_base = inputs.len();
         inputs.extend(model.params.iter().map(|p| p.symbol));
         // Evaluated at points only, never inside a step: nothing is frozen.
-        let lowered = lower(&model.pool, &roots, &inputs, &[], false).map_err(|e| e.to_string())?;
+        let lowered =
+            lower(&model.pool, &roots, &inputs, &[], false).map_err(|e| internal(e.to_string()))?;
         let jit = match backend {
             Backend::Jit => {
-                Some(JitFunction::compile(&lowered.program).map_err(|e| e.to_string())?)
+                Some(JitFunction::compile(&lowered.program).map_err(|e| internal(e.to_string()))?)
             }
             Backend::Interpreter => None,
         };

@@ -168,6 +168,11 @@ impl Elaborator<'_> {
             "friction" => {
                 // Kinetic friction `sign(Fk, w)` in the equations; the static limit `Fs`
                 // is kept aside for the sticking, which alone uses it.
+                if matches!(ctx, Ctx::Output | Ctx::Constant) {
+                    self.error(span, "`friction` is a force term of the equations of motion", "not in the equations")
+                        .help = Some("use it in a force or an energy; an output may show `sign(Fk, w)`, the kinetic friction".into());
+                    return None;
+                }
                 let fk = self.expr(&args[0], ctx);
                 let fs = self.expr(&args[1], ctx);
                 let w = self.expr(&args[2], ctx);
@@ -177,6 +182,7 @@ impl Elaborator<'_> {
                     kinetic: fk,
                     limit: fs,
                     velocity: w,
+                    span,
                 });
                 Some(Val::scalar(e))
             }
