@@ -176,3 +176,50 @@ output x, x'
         assert!((times[1] - stick).abs() < 1e-8, "event {event}: {times:?}");
     }
 }
+
+#[test]
+fn an_elastic_ball_bounces_for_ever_without_being_taken_for_zeno() {
+    // e = 1: impacts at t1, 3 t1, 5 t1, ... (t1 = sqrt(2h/g)), the run succeeds.
+    let source = std::fs::read_to_string(common::root().join("models/bouncing_ball.erg"))
+        .expect("the example model");
+    let source = source.replace("sim stop = 5", "sim stop = 20");
+    let run = compile_src(&source)
+        .run(&with(&[("e", 1.0)]))
+        .expect("runs");
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    let t1 = (2.0f64 / 9.81).sqrt();
+    let want = ((20.0 - t1) / (2.0 * t1)).floor() as usize + 1;
+    assert_eq!(run.events.len(), want);
+    for (k, r) in run.events.iter().enumerate() {
+        let t = t1 * (2 * k + 1) as f64;
+        assert!(
+            (r.t - t).abs() < 1e-7,
+            "impact {k} at {}, analytic {t}",
+            r.t
+        );
+    }
+}
+
+#[test]
+fn every_method_with_an_interpolant_finds_the_short_peaks() {
+    // As above, for the methods other than dopri5: DOP853's order-7 extension, RODAS4's
+    // dense output.
+    for (method, rtol) in [("dop853", 1e-10), ("rodas", 1e-9)] {
+        let c = compile_src(&format!(
+            "coord x = 0, x' = 1
+T = 1/2*x'^2
+V = 1/2*x^2
+when x > 1 - 1e-5: warn \"peak\"
+sim stop = 100, print = 10, rtol = {rtol}, atol = 1e-12
+output x
+"
+        ));
+        let run = c
+            .run(&RunOptions {
+                method: Some(method.into()),
+                ..RunOptions::default()
+            })
+            .expect("runs");
+        assert_eq!(run.events.len(), 16, "{method}: {} peaks", run.events.len());
+    }
+}
