@@ -4,7 +4,9 @@
 //! program of `[t, q, q', s, params]`. Each event is a guard for the solver, like a frozen
 //! discontinuity: its mode is whether the condition holds, and its guard is the switching
 //! quantity signed so that it is `>= 0` while the mode holds. The solver locates the crossing;
-//! [`EventPart::fire`] then acts on the events whose condition went from false to true.
+//! [`EventPart::fire`] then acts on the events whose condition went from false to true, logs
+//! them, and re-arms an event whose own reset left its condition barely true while the
+//! motion makes it false (the bouncing ball a rounding below the floor, rising).
 
 use std::sync::Arc;
 
