@@ -257,6 +257,30 @@ fn fortran_programs_agree_with_ergon_run() {
     );
 }
 
+/// A switch whose guard goes below zero and back inside one step (`models/threshold_kick.erg`)
+/// is found inside the step by `ergon run` and by every generated program, on the step's
+/// continuous extension (dopri5) or its Hermite interpolant (the other methods).
+#[test]
+fn a_switch_inside_a_step_is_found_by_every_program() {
+    let model = "models/threshold_kick.erg";
+    let c = compile_model(model);
+    for method in ["dopri5", "leans3", "rk4"] {
+        let run = c.run(&method_opts(method)).expect("run");
+        // Two switches (into the kick and out of it); missed, x' would stay 0 at t = 2 pi.
+        assert!(
+            run.stats.switches >= 2,
+            "{method}: {} switches",
+            run.stats.switches
+        );
+        for lang in [Lang::C, Lang::Python, Lang::Rust, Lang::Fortran] {
+            if !available(lang) || (lang == Lang::Rust && method != "dopri5") {
+                continue;
+            }
+            compare(model, method, lang, &c, &method_opts(method));
+        }
+    }
+}
+
 /// Builds and runs a program without `--full`: its stdout is the printed table.
 fn printed_table(lang: Lang, c: &Compiled, model: &str, format: Option<NumberFormat>) -> String {
     let text = emit(

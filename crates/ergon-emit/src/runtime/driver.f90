@@ -31,6 +31,9 @@ module runtime
   real(dp) :: t_crossed, y_crossed(ny)
   logical :: have_crossed = .false.
   integer(8) :: print_k = 0            ! the next print time's index
+  ! The step (herm_for0, herm_for1) whose Hermite interpolant herm_* holds, once per step.
+  real(dp) :: herm_for0 = 0.0_dp, herm_for1 = 0.0_dp
+  logical :: herm_valid = .false.
 
 contains
 

@@ -280,6 +280,8 @@ class Driver:
         # its continuous extension), not yet turned into table rows.
         self.print_k = 0
         self.printed = []
+        # The end slope of the Hermite interpolant of the step (t0, t_end), once per step.
+        self.herm_f1 = None
 
     # ---- The first-order system --------------------------------------------------------
 

@@ -328,6 +328,8 @@ struct Driver {
     /// continuous extension), not yet turned into table rows.
     print_k: u64,
     printed: Vec<(f64, [f64; NY])>,
+    /// The end slope of the Hermite interpolant of the step `(t0, t_end)`, once per step.
+    herm_f1: Option<(f64, f64, [f64; NY])>,
 }
 
 impl Driver {

@@ -141,13 +141,99 @@ static int near_switch(double t, const double *g, int guard, double slope, doubl
     return 1;
 }
 
+/* The cubic Hermite interpolant of the step just taken to t_end, once per step (its end
+ * slope is the FSAL stage, or one right-hand side). */
+static double herm_for0 = NAN, herm_for1 = NAN;
+static void fill_hermite(double t_end) {
+    if (herm_for0 == t_cur && herm_for1 == t_end) return;
+    for (int i = 0; i < NY; i++) { herm_y0[i] = y_cur[i]; herm_f0[i] = K[0][i]; herm_y1[i] = y_new[i]; }
+    if (FSAL) for (int i = 0; i < NY; i++) herm_f1[i] = K[NST - 1][i];
+    else eval_rhs(t_end, y_new, herm_f1);
+    herm_for0 = t_cur; herm_for1 = t_end;
+}
+
+/* The vertex (x, f) of the parabola through three points with the middle one lowest, inside
+ * the outer two; 0 when they are (numerically) on a line. */
+static int parabola_minimum(const double *px, const double *pf, double *x, double *f) {
+    double x1 = px[0], x2 = px[1], x3 = px[2], f1 = pf[0], f2 = pf[1], f3 = pf[2];
+    double d1 = x2 - x1, d3 = x2 - x3;
+    double den = d1 * (f2 - f3) - d3 * (f2 - f1);
+    if (den == 0.0 || !isfinite(den)) return 0;
+    *x = x2 - 0.5 * (d1 * d1 * (f2 - f3) - d3 * d3 * (f2 - f1)) / den;
+    if (!(*x > x1 && *x < x3)) return 0;
+    *f = f1 * (*x - x2) * (*x - x3) / ((x1 - x2) * (x1 - x3))
+       + f2 * (*x - x1) * (*x - x3) / ((x2 - x1) * (x2 - x3))
+       + f3 * (*x - x1) * (*x - x2) / ((x3 - x1) * (x3 - x2));
+    return 1;
+}
+
+/* The guards at t_cur + theta*h on the step's interpolant (the continuous extension, else
+ * the Hermite one). */
+static void inside_guards(double h, double theta, double *g) {
+    static double yb[NY];
+    if (DENSE) dense_out(h, theta, yb);
+    else hermite(t_cur + theta * h, yb);
+    guards(t_cur + theta * h, yb, g);
+}
+
+/* For a step whose guards are all >= 0 at both ends: the earliest point found inside it
+ * where a guard that was >= 0 at the start is < 0 (1, with the time in t_in and the guards
+ * in g_in), as ergon run looks: samples at a quarter, a half and three quarters of the
+ * step, and successive parabolic refinement of a minimum that the samples do not resolve. */
+static int dip_inside(double t_end, double *t_in, double *g_in) {
+    static double vals[5][NGA], gt[NGA];
+    static const double thetas[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
+    double h = t_end - t_cur;
+    srch_h = h;
+    if (!DENSE) fill_hermite(t_end);
+    for (int k = 1; k < 4; k++) {
+        inside_guards(h, thetas[k], vals[k]);
+        if (crossing_guard(g_cur, vals[k]) >= 0) {
+            *t_in = t_cur + thetas[k] * h;
+            for (int i = 0; i < NG; i++) g_in[i] = vals[k][i];
+            return 1;
+        }
+    }
+    for (int i = 0; i < NG; i++) { vals[0][i] = g_cur[i]; vals[4][i] = g_new[i]; }
+    double best = INFINITY;
+    for (int j = 0; j < NG; j++) {
+        if (!(g_cur[j] >= 0.0)) continue;
+        int m = 1;
+        for (int k = 2; k < 4; k++) if (vals[k][j] < vals[m][j]) m = k;
+        double px[3] = {thetas[m - 1], thetas[m], thetas[m + 1]};
+        double pf[3] = {vals[m - 1][j], vals[m][j], vals[m + 1][j]};
+        if (!(pf[1] <= pf[0] && pf[1] <= pf[2])) continue;
+        for (int it = 0; it < 6; it++) {
+            double theta, low;
+            if (!parabola_minimum(px, pf, &theta, &low)) break;
+            if (isnan(low) || low >= 0.5 * pf[1]) break;
+            if (best <= theta) break;
+            inside_guards(h, theta, gt);
+            if (crossing_guard(g_cur, gt) >= 0) {
+                best = theta;
+                for (int i = 0; i < NG; i++) g_in[i] = gt[i];
+                break;
+            }
+            double v = gt[j];
+            if (theta < px[1]) {
+                if (v <= pf[1]) { px[2] = px[1]; pf[2] = pf[1]; px[1] = theta; pf[1] = v; }
+                else { px[0] = theta; pf[0] = v; }
+            } else if (v <= pf[1]) { px[0] = px[1]; pf[0] = pf[1]; px[1] = theta; pf[1] = v; }
+            else { px[2] = theta; pf[2] = v; }
+        }
+    }
+    if (isinf(best)) return 0;
+    *t_in = t_cur + best * h;
+    return 1;
+}
+
 /* Locates the crossing on the step's continuous extension and leaves the interpolated state
  * at the bracket's right end in y_new: no step is taken again. Returns that end, or NAN. */
-static double locate_on_dense(double t_end, double tol) {
+static double locate_on_dense(double t_end, double t_right, const double *g_right, double tol) {
     static double ga[NGA], gb[NGA], yb[NY];
-    double t0 = t_cur, h = t_end - t_cur, ta = t0, tb = t_end, slope;
+    double t0 = t_cur, h = t_end - t_cur, ta = t0, tb = t_right, slope;
     srch_h = h;
-    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_new[i]; }
+    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_right[i]; }
     if (locate(ON_DENSE, &ta, &tb, ga, gb, tol, &slope) < 0) return NAN;
     dense_out(h, (tb - t0) / h, yb);
     if (DENSE_PRINT) print_inside(h, tb);
@@ -157,20 +243,19 @@ static double locate_on_dense(double t_end, double tol) {
 
 /* Locates the crossing first on the Hermite interpolant, then on true steps, and leaves the
  * state of the step to the switch in y_new. Returns the switch time, or NAN. */
-static double locate_on_steps(double t_end, double tol) {
+static double locate_on_steps(double t_end, double t_right, const double *g_right, double tol) {
     static double ga[NGA], gb[NGA], g[NGA];
     double t0 = t_cur, h = t_end - t_cur, ta = t0, tb = t_end, slope = NAN, tau;
     srch_h = h;
-    for (int i = 0; i < NY; i++) { herm_y0[i] = y_cur[i]; herm_f0[i] = K[0][i]; herm_y1[i] = y_new[i]; }
-    if (FSAL) for (int i = 0; i < NY; i++) herm_f1[i] = K[NST - 1][i];
-    else eval_rhs(t_end, y_new, herm_f1);
-    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_new[i]; }
+    fill_hermite(t_end);
+    tb = t_right;
+    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_right[i]; }
     int guard = locate(ON_HERMITE, &ta, &tb, ga, gb, tol, &slope);
     double rough_tb = tb;
     /* Phase 2 on true steps: one to the interpolant's crossing, then Newton steps on the
      * crossing guard, and only if they do not settle it, regula falsi on their bracket. */
-    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_new[i]; }
-    ta = t0; tb = t_end;
+    for (int i = 0; i < NG; i++) { ga[i] = g_cur[i]; gb[i] = g_right[i]; }
+    ta = t0; tb = t_right;
     have_crossed = 0;
     double close = fmax(1e-12 * fmax(fabs(t0), 1.0), 0.1 * h * fmin(RTOL, 1e-3));
     int accepted = 0;
@@ -205,12 +290,17 @@ static double locate_on_steps(double t_end, double tol) {
 /* After an accepted step to t_end: if a guard went negative, move to the right end of the
  * located bracket and re-derive the modes. Returns 1 when a switch was made. */
 static int check_switch(double t_end) {
+    static double g_right[NGA];
+    double t_right = t_end;
     guards(t_end, y_new, g_new);
-    if (crossing_guard(g_cur, g_new) < 0) return 0;
+    for (int i = 0; i < NG; i++) g_right[i] = g_new[i];
+    /* A guard >= 0 at both ends may have gone below zero inside the step. */
+    if (crossing_guard(g_cur, g_new) < 0 && !dip_inside(t_end, &t_right, g_right)) return 0;
     double t0 = t_cur, h = t_end - t_cur;
     /* On the continuous extension a trial point costs guards only: a tighter bracket. */
     double tol = fmax(1e-12 * fmax(fabs(t0), 1.0), (DENSE ? 1e-11 : 1e-9) * h);
-    double tb = DENSE ? locate_on_dense(t_end, tol) : locate_on_steps(t_end, tol);
+    double tb = DENSE ? locate_on_dense(t_end, t_right, g_right, tol)
+                      : locate_on_steps(t_end, t_right, g_right, tol);
     if (isnan(tb)) return 0;
     t_cur = tb;
     for (int i = 0; i < NY; i++) y_cur[i] = y_new[i];

@@ -170,15 +170,129 @@
     near_switch = .true.
   end function near_switch
 
+  ! The cubic Hermite interpolant of the step just taken to t_end, once per step (its end
+  ! slope is the FSAL stage, or one right-hand side).
+  subroutine fill_hermite(t_end)
+    real(dp), intent(in) :: t_end
+    if (herm_valid) then
+      if (herm_for0 == t_cur .and. herm_for1 == t_end) return
+    end if
+    herm_y0 = y_cur; herm_f0 = kst(:, 1); herm_y1 = y_new
+    if (fsal) then
+      herm_f1 = kst(:, nst)
+    else
+      call eval_rhs(t_end, y_new, herm_f1)
+    end if
+    herm_for0 = t_cur; herm_for1 = t_end; herm_valid = .true.
+  end subroutine fill_hermite
+
+  ! The vertex (x, f) of the parabola through three points with the middle one lowest,
+  ! inside the outer two; false when they are (numerically) on a line.
+  logical function parabola_minimum(px, pf, x, f)
+    real(dp), intent(in) :: px(3), pf(3)
+    real(dp), intent(out) :: x, f
+    real(dp) :: d1, d3, den
+    parabola_minimum = .false.
+    x = 0.0_dp; f = 0.0_dp
+    d1 = px(2) - px(1); d3 = px(2) - px(3)
+    den = d1 * (pf(2) - pf(3)) - d3 * (pf(2) - pf(1))
+    if (den == 0.0_dp .or. .not. ieee_is_finite(den)) return
+    x = px(2) - (0.5_dp * ((d1 * d1) * (pf(2) - pf(3)) - (d3 * d3) * (pf(2) - pf(1)))) / den
+    if (.not. (x > px(1) .and. x < px(3))) return
+    f = (((pf(1) * (x - px(2))) * (x - px(3))) / ((px(1) - px(2)) * (px(1) - px(3))) &
+      + ((pf(2) * (x - px(1))) * (x - px(3))) / ((px(2) - px(1)) * (px(2) - px(3)))) &
+      + ((pf(3) * (x - px(1))) * (x - px(2))) / ((px(3) - px(1)) * (px(3) - px(2)))
+    parabola_minimum = .true.
+  end function parabola_minimum
+
+  ! The guards at t_cur + theta*h on the step's interpolant (the continuous extension, else
+  ! the Hermite one).
+  subroutine inside_guards(h, theta, g)
+    real(dp), intent(in) :: h, theta
+    real(dp), intent(out) :: g(nga)
+    real(dp) :: yb(ny)
+    if (dense) then
+      call dense_out(h, theta, yb)
+    else
+      call hermite(t_cur + theta * h, yb)
+    end if
+    call guards(t_cur + theta * h, yb, g)
+  end subroutine inside_guards
+
+  ! For a step whose guards are all >= 0 at both ends: the earliest point found inside it
+  ! where a guard that was >= 0 at the start is < 0 (true, with the time in t_in and the
+  ! guards in g_in), as ergon run looks: samples at a quarter, a half and three quarters of
+  ! the step, and successive parabolic refinement of a minimum the samples do not resolve.
+  logical function dip_inside(t_end, t_in, g_in)
+    real(dp), intent(in) :: t_end
+    real(dp), intent(inout) :: t_in, g_in(nga)
+    real(dp) :: vals(nga, 5), gt(nga), thetas(5), h, best, px(3), pf(3), theta, low, v
+    integer :: j, k, m, it
+    thetas = [0.0_dp, 0.25_dp, 0.5_dp, 0.75_dp, 1.0_dp]
+    dip_inside = .false.
+    h = t_end - t_cur
+    srch_h = h
+    if (.not. dense) call fill_hermite(t_end)
+    do k = 2, 4
+      call inside_guards(h, thetas(k), vals(:, k))
+      if (crossing_guard(g_cur, vals(:, k)) > 0) then
+        t_in = t_cur + thetas(k) * h
+        g_in = vals(:, k)
+        dip_inside = .true.
+        return
+      end if
+    end do
+    vals(:, 1) = g_cur
+    vals(:, 5) = g_new
+    best = ieee_value(0.0_dp, ieee_positive_inf)
+    do j = 1, ng
+      if (.not. (g_cur(j) >= 0.0_dp)) cycle
+      m = 2
+      do k = 3, 4
+        if (vals(j, k) < vals(j, m)) m = k
+      end do
+      px = [thetas(m - 1), thetas(m), thetas(m + 1)]
+      pf = [vals(j, m - 1), vals(j, m), vals(j, m + 1)]
+      if (.not. (pf(2) <= pf(1) .and. pf(2) <= pf(3))) cycle
+      do it = 1, 6
+        if (.not. parabola_minimum(px, pf, theta, low)) exit
+        if (ieee_is_nan(low) .or. low >= 0.5_dp * pf(2)) exit
+        if (best <= theta) exit
+        call inside_guards(h, theta, gt)
+        if (crossing_guard(g_cur, gt) > 0) then
+          best = theta
+          g_in = gt
+          exit
+        end if
+        v = gt(j)
+        if (theta < px(2)) then
+          if (v <= pf(2)) then
+            px(3) = px(2); pf(3) = pf(2); px(2) = theta; pf(2) = v
+          else
+            px(1) = theta; pf(1) = v
+          end if
+        else if (v <= pf(2)) then
+          px(1) = px(2); pf(1) = pf(2); px(2) = theta; pf(2) = v
+        else
+          px(3) = theta; pf(3) = v
+        end if
+      end do
+    end do
+    if (ieee_is_finite(best)) then
+      t_in = t_cur + best * h
+      dip_inside = .true.
+    end if
+  end function dip_inside
+
   ! Locates the crossing on the step's continuous extension and leaves the interpolated
   ! state at the bracket's right end tb in y_new: no step is taken again.
-  logical function locate_on_dense(t_end, tol, tb)
-    real(dp), intent(in) :: t_end, tol
+  logical function locate_on_dense(t_end, t_right, g_right, tol, tb)
+    real(dp), intent(in) :: t_end, t_right, g_right(nga), tol
     real(dp), intent(out) :: tb
     real(dp) :: ga(nga), gb(nga), yb(ny), h, ta, slope
     h = t_end - t_cur
     srch_h = h
-    ga = g_cur; gb = g_new; ta = t_cur; tb = t_end
+    ga = g_cur; gb = g_right; ta = t_cur; tb = t_right
     slope = 0.0_dp
     locate_on_dense = locate(2, ta, tb, ga, gb, tol, slope) > 0
     if (.not. locate_on_dense) return
@@ -206,8 +320,8 @@
 
   ! Locates the crossing first on the Hermite interpolant, then on true steps, and leaves
   ! the state of the step to the switch at tb in y_new.
-  logical function locate_on_steps(t_end, tol, tb)
-    real(dp), intent(in) :: t_end, tol
+  logical function locate_on_steps(t_end, t_right, g_right, tol, tb)
+    real(dp), intent(in) :: t_end, t_right, g_right(nga), tol
     real(dp), intent(out) :: tb
     real(dp) :: ga(nga), gb(nga), g(nga), t0_, h, ta, slope, rough_tb, close_, tau, next
     integer :: guard, it, i
@@ -215,19 +329,14 @@
     t0_ = t_cur
     h = t_end - t_cur
     srch_h = h
-    herm_y0 = y_cur; herm_f0 = kst(:, 1); herm_y1 = y_new
-    if (fsal) then
-      herm_f1 = kst(:, nst)
-    else
-      call eval_rhs(t_end, y_new, herm_f1)
-    end if
-    ga = g_cur; gb = g_new; ta = t0_; tb = t_end
+    call fill_hermite(t_end)
+    ga = g_cur; gb = g_right; ta = t0_; tb = t_right
     slope = ieee_value(0.0_dp, ieee_quiet_nan)
     guard = locate(1, ta, tb, ga, gb, tol, slope)
     rough_tb = tb
     ! Phase 2 on true steps: one to the interpolant's crossing, then Newton steps on the
     ! crossing guard, and only if they do not settle it, regula falsi on their bracket.
-    ga = g_cur; gb = g_new; ta = t0_; tb = t_end
+    ga = g_cur; gb = g_right; ta = t0_; tb = t_right
     have_crossed = .false.
     close_ = fmax2(1e-12_dp * fmax2(abs(t0_), 1.0_dp), (0.1_dp * h) * fmin2(rtol, 1e-3_dp))
     accepted = .false.
@@ -275,11 +384,16 @@
   ! located bracket and re-derive the modes. True when a switch was made.
   logical function check_switch(t_end)
     real(dp), intent(in) :: t_end
-    real(dp) :: tol, tb
+    real(dp) :: tol, tb, t_right, g_right(nga)
     logical :: found
     check_switch = .false.
     call guards(t_end, y_new, g_new)
-    if (crossing_guard(g_cur, g_new) == 0) return
+    t_right = t_end
+    g_right = g_new
+    ! A guard >= 0 at both ends may have gone below zero inside the step.
+    if (crossing_guard(g_cur, g_new) == 0) then
+      if (.not. dip_inside(t_end, t_right, g_right)) return
+    end if
     ! On the continuous extension a trial point costs guards only: a tighter bracket.
     if (dense) then
       tol = fmax2(1e-12_dp * fmax2(abs(t_cur), 1.0_dp), 1e-11_dp * (t_end - t_cur))
@@ -287,9 +401,9 @@
       tol = fmax2(1e-12_dp * fmax2(abs(t_cur), 1.0_dp), 1e-9_dp * (t_end - t_cur))
     end if
     if (dense) then
-      found = locate_on_dense(t_end, tol, tb)
+      found = locate_on_dense(t_end, t_right, g_right, tol, tb)
     else
-      found = locate_on_steps(t_end, tol, tb)
+      found = locate_on_steps(t_end, t_right, g_right, tol, tb)
     end if
     if (.not. found) return
     t_cur = tb

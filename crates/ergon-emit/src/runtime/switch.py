@@ -78,15 +78,20 @@
         """After an accepted step to t_end: if a guard went negative, move to the right end
         of the located bracket and re-derive the modes. True when a switch was made."""
         self.g_new = self.guards(t_end, self.y_new)
+        t_right, g_right = t_end, self.g_new
         if crossing_guard(self.g_cur, self.g_new) < 0:
-            return False
+            # A guard >= 0 at both ends may have gone below zero inside the step.
+            inside = self.dip_inside(t_end)
+            if inside is None:
+                return False
+            t_right, g_right = inside
         t0, h = self.t, t_end - self.t
         # On the continuous extension a trial point costs guards only: a tighter bracket.
         tol = f64_max(1e-12 * f64_max(abs(t0), 1.0), (1e-11 if DENSE else 1e-9) * h)
         if DENSE:
-            tb = self.locate_on_dense(t_end, tol)
+            tb = self.locate_on_dense(t_end, t_right, g_right, tol)
         else:
-            tb = self.locate_on_steps(t_end, tol)
+            tb = self.locate_on_steps(t_end, t_right, g_right, tol)
         if tb is None:
             return False
         self.t = tb
@@ -104,7 +109,96 @@
         self.last_switch = self.t
         return True
 
-    def locate_on_dense(self, t_end, tol):
+    def hermite_slope(self, t_end):
+        """The end slope of the Hermite interpolant of the step just taken to t_end: the
+        FSAL stage, or one right-hand side, once per step."""
+        key = (self.t, t_end)
+        if self.herm_f1 is None or self.herm_f1[0] != key:
+            f1 = list(self.k[NST - 1]) if FSAL else self.eval_rhs(t_end, list(self.y_new))
+            self.herm_f1 = (key, f1)
+        return self.herm_f1[1]
+
+    def interpolant(self, t_end):
+        """The state at t0 + theta*h on the step's interpolant: its continuous extension,
+        else the cubic Hermite one."""
+        t0, h = self.t, t_end - self.t
+        y0 = self.y
+        if DENSE:
+            return lambda theta: self.dense(y0, h, theta)
+        f0 = list(self.k[0])
+        y1 = list(self.y_new)
+        f1 = self.hermite_slope(t_end)
+
+        def on_hermite(theta):
+            s = e_div((t0 + theta * h) - t0, h)
+            h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s)
+            h10 = s * (1.0 - s) * (1.0 - s)
+            h01 = s * s * (3.0 - 2.0 * s)
+            h11 = s * s * (s - 1.0)
+            return [h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i] for i in range(NY)]
+
+        return on_hermite
+
+    def dip_inside(self, t_end):
+        """For a step whose guards are all >= 0 at both ends: the earliest point found
+        inside it where a guard that was >= 0 at the start is < 0, with the guards there
+        (or None), as ergon run looks: samples at a quarter, a half and three quarters of
+        the step, and successive parabolic refinement of a minimum that the samples do not
+        resolve."""
+        t0, h = self.t, t_end - self.t
+        interp = self.interpolant(t_end)
+        g_start = self.g_cur
+
+        def at(theta):
+            return self.guards(t0 + theta * h, interp(theta))
+
+        thetas = [0.0, 0.25, 0.5, 0.75, 1.0]
+        values = [list(g_start), None, None, None, list(self.g_new)]
+        for k in range(1, 4):
+            g = at(thetas[k])
+            if crossing_guard(g_start, g) >= 0:
+                return t0 + thetas[k] * h, g
+            values[k] = g
+        best = None
+        for j in range(NG):
+            if not g_start[j] >= 0.0:
+                continue
+            i = 1
+            for k in range(2, 4):
+                if values[k][j] < values[i][j]:
+                    i = k
+            pts = [(thetas[i - 1], values[i - 1][j]), (thetas[i], values[i][j]),
+                   (thetas[i + 1], values[i + 1][j])]
+            if not (pts[1][1] <= pts[0][1] and pts[1][1] <= pts[2][1]):
+                continue
+            for _ in range(6):
+                vertex = parabola_minimum(pts)
+                if vertex is None:
+                    break
+                theta, low = vertex
+                if low != low or low >= 0.5 * pts[1][1]:
+                    break
+                if best is not None and best[0] <= theta:
+                    break
+                g = at(theta)
+                if crossing_guard(g_start, g) >= 0:
+                    best = (theta, g)
+                    break
+                v = g[j]
+                if theta < pts[1][0]:
+                    if v <= pts[1][1]:
+                        pts = [pts[0], (theta, v), pts[1]]
+                    else:
+                        pts = [(theta, v), pts[1], pts[2]]
+                elif v <= pts[1][1]:
+                    pts = [pts[1], (theta, v), pts[2]]
+                else:
+                    pts = [pts[0], pts[1], (theta, v)]
+        if best is None:
+            return None
+        return t0 + best[0] * h, best[1]
+
+    def locate_on_dense(self, t_end, t_right, g_right, tol):
         """Locates the crossing on the step's continuous extension and leaves the
         interpolated state at the bracket's right end in y_new (no step is taken again);
         returns that end, or None."""
@@ -114,7 +208,7 @@
         def on_dense(t):
             return self.guards(t, self.dense(y0, h, (t - t0) / h))
 
-        g, _, tb, _ = self.locate(on_dense, t0, t_end, list(self.g_cur), list(self.g_new), tol)
+        g, _, tb, _ = self.locate(on_dense, t0, t_right, list(self.g_cur), list(g_right), tol)
         if g < 0:
             return None
         yb = self.dense(y0, h, (tb - t0) / h)
@@ -135,14 +229,14 @@
                 self.printed.append((tp, self.dense(self.y, h, (tp - self.t) / h)))
             self.print_k += 1
 
-    def locate_on_steps(self, t_end, tol):
+    def locate_on_steps(self, t_end, t_right, g_right, tol):
         """Locates the crossing first on the Hermite interpolant, then on true steps, and
         leaves the state of the step to the switch in y_new; returns its time, or None."""
         t0, h = self.t, t_end - self.t
         y0 = self.y
         f0 = list(self.k[0])
         y1 = list(self.y_new)
-        f1 = list(self.k[NST - 1]) if FSAL else self.eval_rhs(t_end, y1)
+        f1 = self.hermite_slope(t_end)
 
         def on_hermite(t):
             s = (t - t0) / h
@@ -161,12 +255,12 @@
             taken[t] = self.y_new
             return self.guards(t, self.y_new)
 
-        guard, _, rough_tb, slope = self.locate(on_hermite, t0, t_end, list(self.g_cur),
-                                                list(self.g_new), tol)
+        guard, _, rough_tb, slope = self.locate(on_hermite, t0, t_right, list(self.g_cur),
+                                                list(g_right), tol)
         # Phase 2 on true steps: one to the interpolant's crossing, then Newton steps on the
         # crossing guard, and only if they do not settle it, regula falsi on their bracket.
-        ga, gb = list(self.g_cur), list(self.g_new)
-        ta, tb = t0, t_end
+        ga, gb = list(self.g_cur), list(g_right)
+        ta, tb = t0, t_right
         # A crossed step is the switch when every guard it crossed went through zero at most
         # `close` before its end (the interpolant's slope, or the secant over the step).
         close = f64_max(1e-12 * f64_max(abs(t0), 1.0), 0.1 * h * f64_min(RTOL, 1e-3))
@@ -253,3 +347,20 @@ def update_modes(t, y, md):
             return
 
 
+
+
+def parabola_minimum(p):
+    """The vertex (x, f) of the parabola through three points with the middle one lowest,
+    inside the outer two; None when they are (numerically) on a line."""
+    (x1, f1), (x2, f2), (x3, f3) = p
+    d1, d3 = x2 - x1, x2 - x3
+    den = d1 * (f2 - f3) - d3 * (f2 - f1)
+    if den == 0.0 or not math.isfinite(den):
+        return None
+    x = x2 - e_div(0.5 * (d1 * d1 * (f2 - f3) - d3 * d3 * (f2 - f1)), den)
+    if not (x > x1 and x < x3):
+        return None
+    f = (e_div(f1 * (x - x2) * (x - x3), (x1 - x2) * (x1 - x3))
+         + e_div(f2 * (x - x1) * (x - x3), (x2 - x1) * (x2 - x3))
+         + e_div(f3 * (x - x1) * (x - x2), (x3 - x1) * (x3 - x2)))
+    return x, f

@@ -150,13 +150,22 @@ impl Driver {
         let mut g_new = [0.0f64; NGA];
         self.guards(t_end, &yn, &mut g_new);
         self.g_new = g_new;
+        let (mut t_right, mut g_right) = (t_end, g_new);
         if crossing_guard(&self.g_cur[..NG], &g_new[..NG]).is_none() {
-            return Ok(false);
+            // A guard >= 0 at both ends may have gone below zero inside the step.
+            match self.dip_inside(t_end)? {
+                Some((t, g)) => (t_right, g_right) = (t, g),
+                None => return Ok(false),
+            }
         }
         let (t0, h) = (self.t, t_end - self.t);
         // On the continuous extension a trial point costs guards only: a tighter bracket.
         let tol = (1e-12 * t0.abs().max(1.0)).max(if DENSE { 1e-11 } else { 1e-9 } * h);
-        let located = if DENSE { self.locate_on_dense(t_end, tol)? } else { self.locate_on_steps(t_end, tol)? };
+        let located = if DENSE {
+            self.locate_on_dense(t_end, t_right, &g_right, tol)?
+        } else {
+            self.locate_on_steps(t_end, t_right, &g_right, tol)?
+        };
         let Some(tb) = located else {
             return Ok(false);
         };
@@ -197,13 +206,98 @@ impl Driver {
         }
     }
 
+    /// The cubic Hermite interpolant of the step just taken to t_end (its end slope is the
+    /// FSAL stage, or one right-hand side, once per step).
+    fn hermite(&mut self, t_end: f64) -> Result<Hermite, Failure> {
+        let (t0, h, y0, yn) = (self.t, t_end - self.t, self.y, self.y_new);
+        let f1 = match self.herm_f1 {
+            Some((a, b, f1)) if a == t0 && b == t_end => f1,
+            _ => {
+                let f1 = if FSAL { self.k[NST - 1] } else { self.eval_rhs(t_end, &yn, None)? };
+                self.herm_f1 = Some((t0, t_end, f1));
+                f1
+            }
+        };
+        Ok(Hermite { t0, h, y0, f0: self.k[0], y1: yn, f1 })
+    }
+
+    /// For a step whose guards are all >= 0 at both ends: the earliest point found inside
+    /// it where a guard that was >= 0 at the start is < 0, with the guards there, as ergon
+    /// run looks: samples at a quarter, a half and three quarters of the step (on the
+    /// continuous extension, else the Hermite interpolant), and successive parabolic
+    /// refinement of a minimum that the samples do not resolve.
+    fn dip_inside(&mut self, t_end: f64) -> Result<Option<(f64, [f64; NGA])>, Failure> {
+        let (t0, h, y0) = (self.t, t_end - self.t, self.y);
+        let herm = if DENSE { None } else { Some(self.hermite(t_end)?) };
+        let g_start = self.g_cur;
+        let crossing = |g: &[f64; NGA]| crossing_guard(&g_start[..NG], &g[..NG]).is_some();
+        let at = |d: &mut Driver, theta: f64| -> [f64; NGA] {
+            let t = t0 + theta * h;
+            let y = match &herm {
+                Some(hm) => hm.eval(t),
+                None => d.dense(&y0, h, theta),
+            };
+            let mut g = [0.0f64; NGA];
+            d.guards(t, &y, &mut g);
+            g
+        };
+        let thetas = [0.0, 0.25, 0.5, 0.75, 1.0];
+        let mut values = [g_start; 5];
+        for k in 1..4 {
+            let g = at(self, thetas[k]);
+            if crossing(&g) {
+                return Ok(Some((t0 + thetas[k] * h, g)));
+            }
+            values[k] = g;
+        }
+        values[4] = self.g_new;
+        let mut best: Option<(f64, [f64; NGA])> = None;
+        for j in (0..NG).filter(|&j| g_start[j] >= 0.0) {
+            let mut i = 1;
+            for k in 2..4 {
+                if values[k][j] < values[i][j] {
+                    i = k;
+                }
+            }
+            let mut pts = [(thetas[i - 1], values[i - 1][j]), (thetas[i], values[i][j]), (thetas[i + 1], values[i + 1][j])];
+            if !(pts[1].1 <= pts[0].1 && pts[1].1 <= pts[2].1) {
+                continue;
+            }
+            for _ in 0..6 {
+                let Some((theta, low)) = parabola_minimum(&pts) else {
+                    break;
+                };
+                if low.is_nan() || low >= 0.5 * pts[1].1 {
+                    break;
+                }
+                if best.as_ref().is_some_and(|(b, _)| *b <= theta) {
+                    break;
+                }
+                let g = at(self, theta);
+                if crossing(&g) {
+                    best = Some((theta, g));
+                    break;
+                }
+                let v = g[j];
+                pts = if theta < pts[1].0 {
+                    if v <= pts[1].1 { [pts[0], (theta, v), pts[1]] } else { [(theta, v), pts[1], pts[2]] }
+                } else if v <= pts[1].1 {
+                    [pts[1], (theta, v), pts[2]]
+                } else {
+                    [pts[0], pts[1], (theta, v)]
+                };
+            }
+        }
+        Ok(best.map(|(theta, g)| (t0 + theta * h, g)))
+    }
+
     /// Locates the crossing on the step's continuous extension and leaves the interpolated
     /// state at the bracket's right end in y_new: no step is taken again.
-    fn locate_on_dense(&mut self, t_end: f64, tol: f64) -> Result<Option<f64>, Failure> {
+    fn locate_on_dense(&mut self, t_end: f64, t_right: f64, g_right: &[f64; NGA], tol: f64) -> Result<Option<f64>, Failure> {
         let (t0, h, y0) = (self.t, t_end - self.t, self.y);
         let mut s = Search { locus: Locus::Dense, t0, h, y0, taken: Vec::new() };
-        let (mut ga, mut gb) = (self.g_cur, self.g_new);
-        let Some(c) = self.locate(&mut s, t0, t_end, &mut ga, &mut gb, tol)? else {
+        let (mut ga, mut gb) = (self.g_cur, *g_right);
+        let Some(c) = self.locate(&mut s, t0, t_right, &mut ga, &mut gb, tol)? else {
             return Ok(None);
         };
         let yb = self.dense(&y0, h, (c.tb - t0) / h);
@@ -216,18 +310,17 @@ impl Driver {
 
     /// Locates the crossing first on the Hermite interpolant, then on true steps, and leaves
     /// the state of the step to the switch in y_new.
-    fn locate_on_steps(&mut self, t_end: f64, tol: f64) -> Result<Option<f64>, Failure> {
-        let (t0, h, y0, yn) = (self.t, t_end - self.t, self.y, self.y_new);
-        let f1 = if FSAL { self.k[NST - 1] } else { self.eval_rhs(t_end, &yn, None)? };
-        let herm = Hermite { t0, h, y0, f0: self.k[0], y1: yn, f1 };
+    fn locate_on_steps(&mut self, t_end: f64, t_right: f64, g_right: &[f64; NGA], tol: f64) -> Result<Option<f64>, Failure> {
+        let (t0, h, y0) = (self.t, t_end - self.t, self.y);
+        let herm = self.hermite(t_end)?;
         let mut s = Search { locus: Locus::Hermite(herm), t0, h, y0, taken: Vec::new() };
-        let (mut ga, mut gb) = (self.g_cur, self.g_new);
-        let rough = self.locate(&mut s, t0, t_end, &mut ga, &mut gb, tol)?;
+        let (mut ga, mut gb) = (self.g_cur, *g_right);
+        let rough = self.locate(&mut s, t0, t_right, &mut ga, &mut gb, tol)?;
         // Phase 2 on true steps: one to the interpolant's crossing, then Newton steps on the
         // crossing guard, and only if they do not settle it, regula falsi on their bracket.
         s.locus = Locus::Steps;
-        let (mut ga, mut gb) = (self.g_cur, self.g_new);
-        let (mut ta, mut tb) = (t0, t_end);
+        let (mut ga, mut gb) = (self.g_cur, *g_right);
+        let (mut ta, mut tb) = (t0, t_right);
         // A crossed step is the switch when every guard it crossed went through zero at most
         // `close` before its end (the interpolant's slope, or the secant over the step).
         let close = (1e-12 * t0.abs().max(1.0)).max(0.1 * h * RTOL.min(1e-3));
@@ -345,3 +438,22 @@ impl Hermite {
     }
 }
 
+
+/// The vertex (x, f) of the parabola through three points with the middle one lowest,
+/// inside the outer two; None when they are (numerically) on a line.
+fn parabola_minimum(p: &[(f64, f64); 3]) -> Option<(f64, f64)> {
+    let [(x1, f1), (x2, f2), (x3, f3)] = *p;
+    let (d1, d3) = (x2 - x1, x2 - x3);
+    let den = d1 * (f2 - f3) - d3 * (f2 - f1);
+    if den == 0.0 || !den.is_finite() {
+        return None;
+    }
+    let x = x2 - 0.5 * (d1 * d1 * (f2 - f3) - d3 * d3 * (f2 - f1)) / den;
+    if !(x > x1 && x < x3) {
+        return None;
+    }
+    let f = f1 * (x - x2) * (x - x3) / ((x1 - x2) * (x1 - x3))
+        + f2 * (x - x1) * (x - x3) / ((x2 - x1) * (x2 - x3))
+        + f3 * (x - x1) * (x - x2) / ((x3 - x1) * (x3 - x2));
+    Some((x, f))
+}

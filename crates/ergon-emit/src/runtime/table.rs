@@ -165,6 +165,7 @@ fn run(rows: &mut Vec<[f64; NOUT + 1]>) -> Result<Driver, Failure> {
         small_switches: 0,
         print_k: 0,
         printed: Vec::new(),
+        herm_f1: None,
     };
     let mut amodes = [0.0f64; NGA];
     let (t, y) = (d.t, d.y);
