@@ -2,7 +2,6 @@
 //! counts of `--stats`.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use ergon_engine::{Compiled, Run};
 
@@ -56,16 +55,6 @@ pub fn event_log_csv(run: &Run, compiled: &Compiled, input: &Input) -> String {
         );
     }
     out
-}
-
-/// Writes the event log to `path`.
-pub fn write_event_log(
-    path: &Path,
-    run: &Run,
-    compiled: &Compiled,
-    input: &Input,
-) -> std::io::Result<()> {
-    std::fs::write(path, event_log_csv(run, compiled, input))
 }
 
 /// The `--stats` lines of the events: one per event that fired (`event `y < 0` (line 9): 43

@@ -1,20 +1,29 @@
 //! `ergon run`: simulate, print the table, write CSV and plots.
 
-use std::io::Write;
-
 use ergon_engine::{Backend, Run, RunOptions};
 use ergon_output::{NumberFormat, PlotOptions, Table};
 
 use crate::input::Input;
+use crate::params::Given;
 use crate::{report_error, Exit, RunArgs, SolverArgs};
 
-/// The run options given by flags.
+/// The run options given by flags, checked by the model's rules for settings
+/// (`ergon_model::check_setting`) before anything is loaded; `overrides` are the `--set`
+/// flags only (see [`crate::params::Given`] for all the values given).
 pub fn run_options(s: &SolverArgs) -> Result<RunOptions, Exit> {
     let overrides = s
         .set
         .iter()
         .map(|v| parse_set(v))
         .collect::<Result<Vec<_>, _>>()?;
+    for (name, v) in [("rtol", s.rtol), ("atol", s.atol), ("nmax", s.nmax)] {
+        if let Some(v) = v {
+            ergon_model::check_setting(name, v).map_err(|m| {
+                report_error(&format!("--{name} {}: {m}", ergon_model::number_text(v)));
+                Exit::INVALID
+            })?;
+        }
+    }
     Ok(RunOptions {
         overrides,
         method: s.method.clone(),
@@ -25,20 +34,22 @@ pub fn run_options(s: &SolverArgs) -> Result<RunOptions, Exit> {
     })
 }
 
-/// `NAME=VALUE` of `--set`.
+/// `NAME=VALUE` of `--set`, the value checked (`ergon_model::check_value`).
 pub(crate) fn parse_set(s: &str) -> Result<(String, f64), Exit> {
     let Some((name, value)) = s.split_once('=') else {
         report_error(&format!("--set `{s}`: expected NAME=VALUE"));
-        return Err(Exit(1));
+        return Err(Exit::INVALID);
     };
-    let value = value.trim();
-    match value.parse::<f64>() {
-        Ok(v) => Ok((name.trim().to_string(), v)),
-        Err(_) => {
-            report_error(&format!("--set {name}: `{value}` is not a number"));
-            Err(Exit(1))
-        }
+    let (name, value) = (name.trim(), value.trim());
+    let Ok(v) = value.parse::<f64>() else {
+        report_error(&format!("--set {name}: `{value}` is not a number"));
+        return Err(Exit::INVALID);
+    };
+    if let Err(m) = ergon_model::check_value(name, v) {
+        report_error(&format!("--set {name}={value}: {m}"));
+        return Err(Exit::INVALID);
     }
+    Ok((name.to_string(), v))
 }
 
 /// The number format of the printed table: `--format`, else the 1973 listing's E10.2 for a
@@ -47,7 +58,7 @@ pub fn number_format(flag: Option<&str>, input: &Input) -> Result<NumberFormat, 
     match flag {
         Some(f) => NumberFormat::parse_printf(f).map_err(|e| {
             report_error(&format!("--format `{f}`: {e}"));
-            Exit(1)
+            Exit::INVALID
         }),
         None if input.deck.is_some() => Ok(NumberFormat::FortranE {
             width: 10,
@@ -61,32 +72,78 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
     if let Some(cards) = &args.cards {
         return crate::cards::run_cards(args, cards);
     }
-    let mut opts = run_options(&args.solver)?;
-    // A parameter file's values come first, so `--set` wins over them.
-    let params = crate::params::load(args.params.as_deref())?;
-    if let Some(p) = &params {
-        opts.overrides.splice(0..0, p.overrides.iter().cloned());
+    let mut inputs = vec![("the model", args.model.as_path())];
+    if let Some(p) = &args.params {
+        inputs.push(("the parameter file", p.as_path()));
     }
+    crate::outputs::guard(
+        &inputs,
+        &[
+            ("-o", args.output.as_deref()),
+            ("--plot", args.plot.as_deref()),
+            ("--events", args.events.as_deref()),
+        ],
+    )?;
+    let mut opts = run_options(&args.solver)?;
+    let given = Given::from_flags(&args.solver.set, &args.times, args.params.as_deref())?;
+    // A parameter file's values come first, so `--set` wins over them.
+    opts.overrides = given.overrides.clone();
     let backend = if args.interpret {
         Backend::Interpreter
     } else {
         Backend::Jit
     };
-    let (input, compiled) =
-        crate::params::compile(&args.model, backend, &opts.overrides, params.as_ref())?;
+    let flag = crate::interrupt::install();
+    let (input, mut compiled) = crate::params::compile(&args.model, backend, &given)?;
+    compiled.set_interrupt(flag);
     let format = number_format(args.format.as_deref(), &input)?;
+    crate::interrupt::check()?;
     let run = compiled.run(&opts).map_err(|e| input.engine_error(&e))?;
     for n in &run.notices {
         eprintln!("note: {n}");
     }
     let title = input.title(&compiled);
     let table = to_table(&run, &title, &input);
+    let mut result = Ok(());
     if !args.quiet {
-        let stdout = std::io::stdout();
-        let mut lock = stdout.lock();
-        let _ = ergon_output::write_listing(&mut lock, &table, &format);
-        let _ = lock.flush();
+        result = crate::with_stdout(|out| ergon_output::write_listing(out, &table, &format));
     }
+    report_notes(&run, args.stats);
+    if args.stats {
+        for l in crate::event_log::count_lines(&run, &compiled, &input) {
+            eprintln!("{l}");
+        }
+    }
+    result = crate::worst(result, write_files(args, &run, &table, &title, &input));
+    if let Some(path) = &args.events {
+        let log = crate::event_log::event_log_csv(&run, &compiled, &input);
+        result = crate::worst(result, crate::outputs::write_file(path, log.as_bytes()));
+    }
+    let kept = |when: &str| {
+        let place = match &args.output {
+            Some(out) => format!("; they are in `{}`, marked incomplete", out.display()),
+            None => String::new(),
+        };
+        eprintln!(
+            "note: {} rows were computed before the {when}{place}",
+            run.rows.len()
+        );
+    };
+    if let Some(f) = &run.failure {
+        report_error(&format!("the simulation failed: {}", f.message));
+        kept("failure");
+        return crate::worst(result, Err(Exit::FAILED));
+    }
+    if let Some(t) = run.interrupted {
+        report_error(&format!("interrupted at t = {t}"));
+        kept("interrupt");
+        return crate::worst(result, Err(Exit::INTERRUPTED));
+    }
+    result
+}
+
+/// The run's warnings and notes on stderr, and `--stats`.
+fn report_notes(run: &Run, stats: bool) {
     for w in &run.warnings {
         eprintln!("{}", warning_line(w));
     }
@@ -100,95 +157,133 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
     if run.stats.jacobian_fd {
         eprintln!("note: the Jacobian was formed by finite differences");
     }
-    if args.stats {
-        let s = &run.stats;
-        let mut line = format!(
-            "method {}: {} steps ({} rejected), {} right-hand-side evaluations, {} switches",
-            run.method.name(),
-            s.steps,
-            s.rejected,
-            s.rhs_evals,
-            s.switches
-        );
-        if s.jacobian_evals > 0 {
-            line.push_str(&format!(
-                ", {} Jacobians, {} LU factorizations",
-                s.jacobian_evals, s.lu_factorizations
-            ));
-        }
-        eprintln!("{line}");
-        for l in crate::event_log::count_lines(&run, &compiled, &input) {
-            eprintln!("{l}");
-        }
+    if stats {
+        print_stats(run);
     }
-    let mut code = 0;
-    if let Some(path) = &args.events {
-        if let Err(e) = crate::event_log::write_event_log(path, &run, &compiled, &input) {
-            report_error(&format!("cannot write `{}`: {e}", path.display()));
-            code = 1;
-        }
-    }
+}
+
+/// `-o` and `--plot`: a run cut short (a failure, Ctrl-C) gives a CSV ending with its
+/// `# incomplete:` line and a plot marked in its title and at the time it ended.
+fn write_files(
+    args: &RunArgs,
+    run: &Run,
+    table: &Table,
+    title: &str,
+    input: &Input,
+) -> Result<(), Exit> {
+    // The plot's legend shows the time to six digits, as `%g` does.
+    let short = |t: f64| {
+        NumberFormat::parse_printf("%.6g")
+            .map(|f| f.format(t))
+            .unwrap_or_else(|_| t.to_string())
+    };
+    let cut = match (&run.failure, run.interrupted) {
+        (Some(f), _) => Some((
+            f.t,
+            f.message.clone(),
+            format!("failed at t = {}", short(f.t)),
+        )),
+        (None, Some(t)) => Some((
+            t,
+            format!("interrupted at t = {t}"),
+            format!("interrupted at t = {}", short(t)),
+        )),
+        (None, None) => None,
+    };
+    let mut result = Ok(());
     if let Some(out) = &args.output {
-        let written = match &run.failure {
-            None => ergon_output::write_csv(out, &table),
-            Some(f) => write_incomplete(out, &table, &f.message),
+        let written = match &cut {
+            None => ergon_output::write_csv(out, table),
+            Some((_, reason, _)) => write_incomplete(out, table, reason),
         };
         if let Err(e) = written {
             report_error(&format!("cannot write `{}`: {e}", out.display()));
-            code = 1;
+            result = Err(Exit::INVALID);
         }
     }
     if let Some(p) = &args.plot {
-        if table.rows.is_empty() {
-            report_error("nothing to plot: no rows were computed");
-        } else {
-            let time = time_column(&input);
-            let opts = PlotOptions {
-                title: title.clone(),
-                x_label: table.columns.get(time).cloned().unwrap_or_default(),
-                y_label: String::new(),
-                ..PlotOptions::default()
-            };
-            let cols: Vec<usize> = (0..table.columns.len()).filter(|&c| c != time).collect();
-            let plotted = if time == 0 {
-                ergon_output::plot(p, &table, &cols, &opts)
+        let mark = cut.as_ref().map(|(t, _, label)| ergon_output::Mark {
+            // A failure before any step (bad settings) has no time: the line is at the end.
+            x: if t.is_finite() {
+                *t
             } else {
-                // A deck's print list need not start with T: plot against the time column.
-                let mut t = Table::new(
-                    &table.title,
-                    std::iter::once("T".to_string())
-                        .chain(cols.iter().map(|&c| table.columns[c].clone())),
-                );
-                for r in &table.rows {
-                    let row: Vec<f64> = std::iter::once(r[time])
-                        .chain(cols.iter().map(|&c| r[c]))
-                        .collect();
-                    t.push(&row);
-                }
-                ergon_output::plot(p, &t, &(1..t.columns.len()).collect::<Vec<_>>(), &opts)
-            };
-            if let Err(e) = plotted {
-                report_error(&format!("cannot write the plot `{}`: {e}", p.display()));
-                code = 1;
-            }
-        }
+                table.rows.last().map_or(0.0, |r| {
+                    r[time_column(input).min(r.len().saturating_sub(1))]
+                })
+            },
+            label: label.clone(),
+        });
+        result = crate::worst(result, plot_run(p, table, title, input, mark));
     }
-    if let Some(f) = &run.failure {
-        report_error(&format!("the simulation failed: {}", f.message));
-        let kept = match &args.output {
-            Some(out) => format!("; they are in `{}`, marked incomplete", out.display()),
-            None => String::new(),
-        };
-        eprintln!(
-            "note: {} rows were computed before the failure{kept}",
-            run.rows.len()
+    result
+}
+
+/// `--stats`: the solver's counts on stderr.
+fn print_stats(run: &Run) {
+    let s = &run.stats;
+    let mut line = format!(
+        "method {}: {} steps ({} rejected), {} right-hand-side evaluations, {} switches",
+        run.method.name(),
+        s.steps,
+        s.rejected,
+        s.rhs_evals,
+        s.switches
+    );
+    if s.jacobian_evals > 0 {
+        line.push_str(&format!(
+            ", {} Jacobians, {} LU factorizations",
+            s.jacobian_evals, s.lu_factorizations
+        ));
+    }
+    eprintln!("{line}");
+}
+
+/// `--plot`: the outputs against time; a run that ended early (`mark`) says so in its title
+/// and with a line at the time it ended.
+fn plot_run(
+    p: &std::path::Path,
+    table: &Table,
+    title: &str,
+    input: &Input,
+    mark: Option<ergon_output::Mark>,
+) -> Result<(), Exit> {
+    if table.rows.is_empty() {
+        report_error("nothing to plot: no rows were computed");
+        return Ok(());
+    }
+    let time = time_column(input);
+    let title = match &mark {
+        Some(m) => format!("{title} (incomplete: {})", m.label),
+        None => title.to_string(),
+    };
+    let opts = PlotOptions {
+        title,
+        x_label: table.columns.get(time).cloned().unwrap_or_default(),
+        y_label: String::new(),
+        mark,
+        ..PlotOptions::default()
+    };
+    let cols: Vec<usize> = (0..table.columns.len()).filter(|&c| c != time).collect();
+    let plotted = if time == 0 {
+        ergon_output::plot(p, table, &cols, &opts)
+    } else {
+        // A deck's print list need not start with T: plot against the time column.
+        let mut t = Table::new(
+            &table.title,
+            std::iter::once("T".to_string()).chain(cols.iter().map(|&c| table.columns[c].clone())),
         );
-        return Err(Exit(2));
-    }
-    if code != 0 {
-        return Err(Exit(code));
-    }
-    Ok(())
+        for r in &table.rows {
+            let row: Vec<f64> = std::iter::once(r[time])
+                .chain(cols.iter().map(|&c| r[c]))
+                .collect();
+            t.push(&row);
+        }
+        ergon_output::plot(p, &t, &(1..t.columns.len()).collect::<Vec<_>>(), &opts)
+    };
+    plotted.map_err(|e| {
+        report_error(&format!("cannot write the plot `{}`: {e}", p.display()));
+        Exit::INVALID
+    })
 }
 
 /// The column of the time in the table of [`to_table`].

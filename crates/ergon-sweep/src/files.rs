@@ -2,8 +2,7 @@
 //! Bode plot. Each is written to a temporary file beside its target and renamed into place,
 //! so a file with the final name is complete.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use ergon_output::{Panel, PlotOptions, Table};
 
@@ -64,15 +63,6 @@ fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError>
             source,
         })
     };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out.csv".into());
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let temp: PathBuf = dir.join(format!(".{name}.{}.part", std::process::id()));
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in records {
         w.write_record(r)
@@ -81,16 +71,14 @@ fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError>
     let bytes = w
         .into_inner()
         .map_err(|e| io(std::io::Error::other(e.to_string())))?;
-    let mut file = std::fs::File::create(&temp).map_err(io)?;
-    file.write_all(&bytes).map_err(io)?;
-    file.sync_all().map_err(io)?;
-    drop(file);
-    std::fs::rename(&temp, path).map_err(io)
+    ergon_output::write_file(path, &bytes).map_err(SweepError::Output)
 }
 
 /// `summary.csv`: one row per case with `case`, the swept values (one column per swept
 /// name), `status` (ok, failed, stopped), `message`, `wall_s`, `steps`, `rhs_evals`, `t_end`
-/// (the time of the last computed row) and the value of each output at that row.
+/// (the time of the last computed row) and the value of each output at that row. An output
+/// whose name is already a column (a swept initial value `th` and the output `th`) is named
+/// `th_final`, so that every column name is its own.
 pub fn write_summary(
     path: &Path,
     swept: &[String],
@@ -100,7 +88,13 @@ pub fn write_summary(
     let mut header: Vec<String> = vec!["case".into()];
     header.extend(swept.iter().cloned());
     header.extend(["status", "message", "wall_s", "steps", "rhs_evals", "t_end"].map(String::from));
-    header.extend(outputs.iter().cloned());
+    for name in outputs {
+        let mut column = name.clone();
+        while header.contains(&column) {
+            column.push_str("_final");
+        }
+        header.push(column);
+    }
     let mut records = vec![header];
     for r in reports {
         let mut row = vec![r.case.number.to_string()];

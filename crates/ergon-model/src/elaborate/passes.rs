@@ -57,6 +57,7 @@ impl Elaborator<'_> {
             states,
             lets: std::mem::take(&mut self.lets),
             energies: std::mem::take(&mut self.energies),
+            force_spans: st.forces.iter().map(|f| f.map(|(_, s)| s)).collect(),
             forces: st.forces.into_iter().map(|f| f.map(|(e, _)| e)).collect(),
             sim: st.sim,
             outputs,
@@ -225,6 +226,9 @@ impl Elaborator<'_> {
         let mut init_stmts = Vec::new();
         let mut events = Vec::new();
         let (mut sweeps, mut response) = (Vec::new(), None);
+        // Events may use the energies (`when T > Emax: ...`), so they wait for every energy
+        // statement, in their own order.
+        let mut whens = Vec::new();
         for stmt in &module.stmts {
             match &stmt.kind {
                 StmtKind::Energy { kind, value } => {
@@ -255,10 +259,13 @@ impl Elaborator<'_> {
                 StmtKind::OutputFor(item) => output_stmts.push(OutputStmt::Loop(item)),
                 StmtKind::State(items) => self.state_rates(items),
                 StmtKind::Init(init) => init_stmts.push((init, stmt.span)),
-                StmtKind::When(w) => self.when_stmt(w, stmt.span, &mut events),
+                StmtKind::When(w) => whens.push((w, stmt.span)),
                 StmtKind::Sweep(s) => self.sweep_stmt(s, stmt.span, &mut sweeps, &mut response),
                 _ => {}
             }
+        }
+        for (w, span) in whens {
+            self.when_stmt(w, span, &mut events);
         }
         Statements {
             forces,
