@@ -81,6 +81,7 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
         &[
             ("-o", args.output.as_deref()),
             ("--plot", args.plot.as_deref()),
+            ("--events", args.events.as_deref()),
         ],
     )?;
     let mut opts = run_options(&args.solver)?;
@@ -108,7 +109,16 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
         result = crate::with_stdout(|out| ergon_output::write_listing(out, &table, &format));
     }
     report_notes(&run, args.stats);
+    if args.stats {
+        for l in crate::event_log::count_lines(&run, &compiled, &input) {
+            eprintln!("{l}");
+        }
+    }
     result = crate::worst(result, write_files(args, &run, &table, &title, &input));
+    if let Some(path) = &args.events {
+        let log = crate::event_log::event_log_csv(&run, &compiled, &input);
+        result = crate::worst(result, crate::outputs::write_file(path, log.as_bytes()));
+    }
     let kept = |when: &str| {
         let place = match &args.output {
             Some(out) => format!("; they are in `{}`, marked incomplete", out.display()),

@@ -203,6 +203,8 @@ impl crate::Compiled {
             warnings: Vec::new(),
             constraint_residuals: None,
             interrupted: None,
+            events: Vec::new(),
+            event_counts: Vec::new(),
         }
     }
 }

@@ -18,7 +18,7 @@ use crate::guards::GuardCode;
 use crate::init::InitCode;
 use crate::jacobian::{JacobianSource, Recipe};
 use crate::lower::{lower, Disc, DiscKey, DiscKind, UnboundSymbol};
-use crate::system::{MechSystem, Rates};
+use crate::system::{LimitCode, MechSystem, Rates, Slip};
 
 /// A model that parsed and elaborated, with its warnings.
 pub struct Loaded {
@@ -114,6 +114,15 @@ pub enum EngineError {
     /// Compilation failed (an internal error).
     #[error("compilation failed: {0}")]
     Compile(String),
+    /// A construct is used where it cannot work (a `friction` term outside the equations
+    /// of motion).
+    #[error("{message}")]
+    Unsupported {
+        /// What and why.
+        message: String,
+        /// Where it was written.
+        span: Option<Span>,
+    },
     /// The system could not be linearized at the requested point.
     #[error("cannot linearize: {0}")]
     Linearize(String),
@@ -158,6 +167,7 @@ impl EngineError {
                 "this constraint",
                 Some("correct the initial values (or `--set NAME=VALUE`), or check that the constraints have a real solution near them; `init keep` names the values that must not move".to_string()),
             ),
+            EngineError::Unsupported { span: Some(s), .. } => (*s, "here", None),
             EngineError::UnknownMethod { span: Some(s), .. } => (
                 *s,
                 "not a method",
@@ -195,8 +205,10 @@ pub struct Compiled {
     jacobian: Arc<JacobianSource>,
     pub(crate) symbolic: Option<SymbolicParts>,
     events: Option<Arc<EventCode>>,
-    /// For each dynamics disc, the coordinate whose velocity it is the sign of, if any.
-    velocity_signs: Vec<Option<usize>>,
+    /// For each dynamics disc that is the sign of a (relative) velocity, that velocity.
+    velocity_signs: Vec<Option<Slip>>,
+    /// The breakaway limits of `friction(Fk, Fs, w)` terms.
+    limits: Option<Arc<LimitCode>>,
     init: InitCode,
     guards: GuardCode,
     /// Set from outside (a Ctrl-C handler) to end every run of this model at its next
@@ -295,6 +307,11 @@ fn substitute_inputs(model: &mut Model) -> Option<SymbolicParts> {
         .inits
         .iter_mut()
         .for_each(|i| i.residuals.iter_mut().for_each(&mut sub));
+    for f in &mut model.static_friction {
+        sub(&mut f.kinetic);
+        sub(&mut f.limit);
+        sub(&mut f.velocity);
+    }
     for ev in &mut model.events {
         sub(&mut ev.condition);
         sub(&mut ev.guard);
@@ -535,18 +552,17 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         ),
         Backend::Interpreter => (None, None),
     };
-    // Sign terms of a velocity can stick (Coulomb friction).
-    let velocity_signs: Vec<Option<usize>> = lowered
+    // Sign terms of a velocity, or of a relative velocity, can stick (Coulomb friction).
+    let velocity_signs: Vec<Option<Slip>> = lowered
         .keys
         .iter()
         .zip(&lowered.discs)
         .map(|(k, d)| match (k, d.kind) {
-            (DiscKey::Sign(e), DiscKind::Sign) if d.sign_term => {
-                model.coords.iter().position(|c| c.qd == *e)
-            }
+            (DiscKey::Sign(e), DiscKind::Sign) if d.sign_term => slip_of(&mut model, *e),
             _ => None,
         })
         .collect();
+    let limits = LimitCode::compile(&mut model, &lowered.keys, backend)?.map(Arc::new);
     let events = EventCode::compile(&model, backend)
         .map_err(EngineError::Compile)?
         .map(Arc::new);
@@ -598,7 +614,30 @@ pub fn compile(mut model: Model, backend: Backend) -> Result<Compiled, EngineErr
         guards,
         velocity_signs,
         interrupt: None,
+        limits,
     })
+}
+
+/// The relative velocity `w = Σ c_j·q_j' + r(t, q)` of a sign term `sign(a, w)`, when its
+/// switching quantity is one: constant coefficients `c_j` of the velocities, and a rest `r`
+/// in time, coordinates and parameters only (a belt's speed, a prescribed motion). `None`
+/// for anything else (a state, an acceleration, a velocity under a function).
+fn slip_of(model: &mut Model, e: ExprId) -> Option<Slip> {
+    let pool = &mut model.pool;
+    let mut coefs = Vec::new();
+    for (j, c) in model.coords.iter().enumerate() {
+        let d = pool.diff(e, c.qd);
+        let v = pool.as_number(d)?.to_f64();
+        if v != 0.0 {
+            coefs.push((j, v));
+        }
+    }
+    if coefs.is_empty() || model.states.iter().any(|s| pool.depends_on(e, s.symbol)) {
+        return None;
+    }
+    let moving =
+        pool.depends_on(e, model.time) || model.coords.iter().any(|c| pool.depends_on(e, c.q));
+    Some(Slip { coefs, moving })
 }
 
 /// Options of one run, on top of the model's own settings.
@@ -645,6 +684,8 @@ pub enum FailureKind {
     TooManySteps,
     /// A switch chattered without the solution moving on.
     Chattering,
+    /// The resets of an event accumulate before a finite limit time (Zeno behaviour).
+    Zeno,
     /// The settings could not describe a run.
     InvalidSettings,
 }
@@ -674,6 +715,11 @@ pub struct Run {
     pub interrupted: Option<f64>,
     /// The largest constraint residuals of the run (`None` without constraints).
     pub constraint_residuals: Option<crate::Residuals>,
+    /// Every event that fired, in order (the event log).
+    pub events: Vec<crate::EventRecord>,
+    /// How many times each of the model's events fired (`Model::events` order; empty
+    /// without events).
+    pub event_counts: Vec<u64>,
 }
 
 impl Compiled {
@@ -763,7 +809,7 @@ impl Compiled {
             Some(Arc::clone(&self.jacobian)),
         )
         .with_events(self.events.clone())
-        .with_stiction(&self.velocity_signs)
+        .with_stiction(&self.velocity_signs, self.limits.as_ref())
         .with_guards(&self.guards)
         .with_constraints(self.constraint_code.as_ref().map(|c| c.part(params)))
     }
@@ -891,6 +937,8 @@ impl Compiled {
         let failure = result.err().map(|e| self.describe_failure(&e, &mut sys));
         let stopped = sys.stopped().cloned();
         let warnings = sys.warnings().to_vec();
+        let events = sys.event_log().to_vec();
+        let event_counts = sys.event_counts().to_vec();
         Run {
             columns,
             rows,
@@ -902,6 +950,8 @@ impl Compiled {
             warnings,
             interrupted,
             constraint_residuals: sys.constraint_residuals(),
+            events,
+            event_counts,
         }
     }
 
@@ -954,6 +1004,22 @@ impl Compiled {
                     state(y)
                 ),
                 FailureKind::Chattering,
+            ),
+            IntegrationError::Zeno {
+                t,
+                y,
+                guard,
+                limit,
+                count,
+                ratio,
+            } => (
+                *t,
+                format!(
+                    "the resets of `when {}` accumulate: {count} so far, each interval {ratio:.3} of the one before, so infinitely many would come before t = {limit} (Zeno behaviour); the run ends at the last one, t = {t} ({}). A body that should come to rest needs a resting condition or a contact force (see \"Events\" in docs/language.md)",
+                    sys.guard_name(*guard),
+                    state(y)
+                ),
+                FailureKind::Zeno,
             ),
             IntegrationError::InvalidSettings(msg) => {
                 (f64::NAN, msg.clone(), FailureKind::InvalidSettings)

@@ -17,7 +17,8 @@ mod stiction;
 
 pub(crate) use constraints::ConstraintPart;
 pub use constraints::{Correction, Residuals};
-use stiction::Stiction;
+pub(crate) use stiction::{LimitCode, Slip};
+use stiction::{Limits, Stiction};
 
 /// The rates program of a model with first-order states and its inputs.
 pub(crate) struct Rates {
@@ -192,10 +193,18 @@ impl MechSystem {
         self
     }
 
-    /// Lets the sign terms of velocities stick: `velocity_of[k]` is the coordinate whose
-    /// velocity dynamics disc `k` is the sign of, if it is one.
-    pub(crate) fn with_stiction(mut self, velocity_of: &[Option<usize>]) -> Self {
-        self.stiction = Stiction::new(self.n, velocity_of);
+    /// Lets the sign terms of (relative) velocities stick: `slips[k]` is the velocity whose
+    /// sign dynamics disc `k` is, if it is one.
+    pub(crate) fn with_stiction(
+        mut self,
+        slips: &[Option<Slip>],
+        limits: Option<&Arc<LimitCode>>,
+    ) -> Self {
+        self.stiction = Stiction::new(slips);
+        if let Some(code) = limits {
+            let params = &self.inputs[1 + 2 * self.n + self.ns..self.mode_base];
+            self.stiction.limits = Some(Limits::new(code, params, slips.len()));
+        }
         self
     }
 
@@ -212,12 +221,33 @@ impl MechSystem {
     /// Acts on the events whose conditions hold at the initial point (they fire at the
     /// start): resets change `y`; returns [`Flow::Stop`] for a stop.
     pub fn initial_events(&mut self, t: f64, y: &mut [f64]) -> Flow {
-        let stop = self.events.as_mut().is_some_and(|ev| ev.fire(t, y, true));
-        if stop {
+        if self.fire_events(t, y, true) {
             Flow::Stop
         } else {
             Flow::Continue
         }
+    }
+
+    /// [`EventPart::fire`] with this system's own motion for the re-arming of resets.
+    fn fire_events(&mut self, t: f64, y: &mut [f64], initial: bool) -> bool {
+        let Some(mut ev) = self.events.take() else {
+            return false;
+        };
+        let stop = ev.fire(t, y, initial, &mut |t, y, dy| {
+            self.update_modes(t, y).is_ok() && self.rhs(t, y, dy).is_ok()
+        });
+        self.events = Some(ev);
+        stop
+    }
+
+    /// Every event that fired in the last run, in order.
+    pub fn event_log(&self) -> &[crate::EventRecord] {
+        self.events.as_ref().map_or(&[], |e| &e.log)
+    }
+
+    /// How many times each event fired in the last run (empty without events).
+    pub fn event_counts(&self) -> &[u64] {
+        self.events.as_ref().map_or(&[], |e| &e.counts)
     }
 
     /// Sets the dynamics program's inputs to `(t, y)`; true when its outputs are already
@@ -664,7 +694,7 @@ impl OdeSystem for MechSystem {
     }
 
     fn update_modes(&mut self, t: f64, y: &[f64]) -> Result<(), SystemError> {
-        self.stiction_hold(y);
+        self.stiction_hold(t, y);
         self.settle(t, y, false)?;
         if self.stiction_decide(t, y)? {
             self.settle(t, y, false)?;
@@ -680,12 +710,13 @@ impl OdeSystem for MechSystem {
     }
 
     fn after_switch(&mut self, t: f64, y: &mut [f64]) -> Result<Flow, SystemError> {
-        if let Some(ev) = self.events.as_mut() {
-            if ev.fire(t, y, false) {
-                return Ok(Flow::Stop);
-            }
-        }
+        // Sticking first: a velocity that sticks here is exactly 0 when the events look at
+        // it, so `when x' >= 0 and x' <= 0` fires as the coordinate sticks.
         self.stiction_after_switch(t, y)?;
+        if self.fire_events(t, y, false) {
+            return Ok(Flow::Stop);
+        }
+        // After the events: a `set` leaves the constraints, the projection brings it back.
         self.constraints_after_step(t, y)?;
         Ok(Flow::Continue)
     }

@@ -276,6 +276,12 @@ class Driver:
         self.g_new = [0.0] * NG
         self.last_switch = -math.inf
         self.small_switches = 0
+        # The next print time's index, and the states printed inside the last step (from
+        # its continuous extension), not yet turned into table rows.
+        self.print_k = 0
+        self.printed = []
+        # The end slope of the Hermite interpolant of the step (t0, t_end), once per step.
+        self.herm_f1 = None
 
     # ---- The first-order system --------------------------------------------------------
 

@@ -324,6 +324,12 @@ struct Driver {
     g_new: [f64; NGA],
     last_switch: f64,
     small_switches: u32,
+    /// The next print time's index, and the rows printed inside the last step (from its
+    /// continuous extension), not yet turned into table rows.
+    print_k: u64,
+    printed: Vec<(f64, [f64; NY])>,
+    /// The end slope of the Hermite interpolant of the step `(t0, t_end)`, once per step.
+    herm_f1: Option<(f64, f64, [f64; NY])>,
 }
 
 impl Driver {

@@ -108,6 +108,8 @@ enum Ctx {
 
 struct Elaborator<'a> {
     source: &'a str,
+    /// The `friction(Fk, Fs, w)` terms elaborated so far.
+    static_friction: Vec<crate::StaticFriction>,
     pool: Pool,
     /// The diagnostics so far, repeats folded (a mistake inside a loop is one entry).
     diags: Diagnostics,
@@ -220,6 +222,7 @@ pub fn elaborate_with(
         state_of: HashMap::new(),
         param_of: HashMap::new(),
         output_index: HashMap::new(),
+        static_friction: Vec::new(),
     };
     el.scope
         .insert("t".into(), (Binding::Time, Span::default()));
@@ -465,6 +468,7 @@ const FUNCTIONS: &[&str] = &[
     "tanh",
     "abs",
     "sign",
+    "friction",
     "aint",
     "min",
     "max",
@@ -591,6 +595,7 @@ impl Model {
                 .map(|(i, p)| (p.symbol, i))
                 .collect(),
             output_index: HashMap::new(),
+            static_friction: Vec::new(),
         };
         let result = el.expr(&expr, Ctx::Output);
         self.pool = std::mem::take(&mut el.pool);

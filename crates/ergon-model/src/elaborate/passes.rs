@@ -35,6 +35,8 @@ impl Elaborator<'_> {
                 inits.iter().flat_map(|i| i.residuals.clone()).collect();
             init_roots.extend(st.events.iter().flat_map(crate::event::Event::roots));
             init_roots.extend(self.constraints.iter().map(|c| c.residual));
+            // A breakaway force is used by the sticking, not by the equations.
+            init_roots.extend(self.static_friction.iter().map(|f| f.limit));
             self.warn_unused_params(&st.forces, &outputs, &init_roots);
         }
         let families = self.model_families();
@@ -64,6 +66,7 @@ impl Elaborator<'_> {
             symbolic_inputs: self.opts.symbolic_inputs,
             inits,
             events: st.events,
+            static_friction: std::mem::take(&mut self.static_friction),
             sweeps: st.sweeps,
             response: st.response,
             constraints: std::mem::take(&mut self.constraints),
