@@ -22,5 +22,8 @@ pub use error::OutputError;
 pub use file::{output_target, write_file, OutputFile, OutputTarget};
 pub use listing::write_listing;
 pub use number_format::{Conversion, FormatError, NumberFormat, PrintfSpec, MAX_FIELD};
-pub use plot::{plot, plot_panels, Mark, Panel, PlotOptions, MAX_FIGURE_SIDE, MIN_FIGURE_SIDE};
+pub use plot::{
+    group_by_scale, layout_of, plot, plot_panels, plot_panels_geometry, plot_svg, FigureGeometry,
+    Mark, Panel, PanelGeometry, PlotOptions, Rect, TextBox, MAX_FIGURE_SIDE, MIN_FIGURE_SIDE,
+};
 pub use table::Table;

@@ -2,6 +2,9 @@
 
 mod axis;
 mod draw;
+mod geometry;
+mod groups;
+mod layout;
 mod style;
 
 use std::path::Path;
@@ -9,9 +12,11 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::{OutputError, Table};
-use axis::{plottable, Axis};
-use draw::{draw_panel, Layout, PanelPlan, SeriesData};
-use style::{ensure_font, Metrics};
+use axis::plottable;
+pub use geometry::{FigureGeometry, PanelGeometry, Rect, TextBox};
+pub use groups::group_by_scale;
+use layout::render;
+use style::ensure_font;
 
 /// The largest figure side accepted, in pixels: a bitmap is allocated whole, and a typo such as
 /// `width = 80000` should be an error rather than gigabytes of memory.
@@ -130,7 +135,74 @@ pub fn plot_panels(
     panels: &[Panel],
     opts: &PlotOptions,
 ) -> Result<(), OutputError> {
+    plot_panels_geometry(path, table, panels, opts).map(|_| ())
+}
+
+/// [`plot_panels`], returning where each part of the figure was drawn (for checking the
+/// layout rules, [`FigureGeometry::violations`]).
+pub fn plot_panels_geometry(
+    path: &Path,
+    table: &Table,
+    panels: &[Panel],
+    opts: &PlotOptions,
+) -> Result<FigureGeometry, OutputError> {
     let format = format_of(path)?;
+    check(table, panels, opts)?;
+    let size = (opts.width, opts.height);
+    match format {
+        Format::Png => {
+            let mut pixels = vec![0u8; opts.width as usize * opts.height as usize * 3];
+            let geometry = render(
+                BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area(),
+                table,
+                panels,
+                opts,
+            )?;
+            write_png(path, &pixels, size)?;
+            Ok(geometry)
+        }
+        Format::Svg => {
+            let svg = plot_svg(table, panels, opts)?;
+            crate::write_file(path, svg.as_bytes())?;
+            Ok(layout_of(table, panels, opts)?)
+        }
+    }
+}
+
+/// The figure of [`plot_panels`] as SVG text, for embedding in a page.
+pub fn plot_svg(
+    table: &Table,
+    panels: &[Panel],
+    opts: &PlotOptions,
+) -> Result<String, OutputError> {
+    check(table, panels, opts)?;
+    let mut svg = String::new();
+    render(
+        SVGBackend::with_string(&mut svg, (opts.width, opts.height)).into_drawing_area(),
+        table,
+        panels,
+        opts,
+    )?;
+    Ok(svg)
+}
+
+/// Where [`plot_panels`] would draw each part of the figure, without writing it.
+pub fn layout_of(
+    table: &Table,
+    panels: &[Panel],
+    opts: &PlotOptions,
+) -> Result<FigureGeometry, OutputError> {
+    check(table, panels, opts)?;
+    let mut svg = String::new();
+    render(
+        SVGBackend::with_string(&mut svg, (opts.width, opts.height)).into_drawing_area(),
+        table,
+        panels,
+        opts,
+    )
+}
+
+fn check(table: &Table, panels: &[Panel], opts: &PlotOptions) -> Result<(), OutputError> {
     if table.rows.is_empty() {
         return Err(OutputError::EmptyTable(table.title.clone()));
     }
@@ -153,30 +225,7 @@ pub fn plot_panels(
             )));
         }
     }
-    ensure_font()?;
-    let size = (opts.width, opts.height);
-    match format {
-        Format::Png => {
-            let mut pixels = vec![0u8; opts.width as usize * opts.height as usize * 3];
-            render(
-                BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area(),
-                table,
-                panels,
-                opts,
-            )?;
-            write_png(path, &pixels, size)
-        }
-        Format::Svg => {
-            let mut svg = String::new();
-            render(
-                SVGBackend::with_string(&mut svg, size).into_drawing_area(),
-                table,
-                panels,
-                opts,
-            )?;
-            crate::write_file(path, svg.as_bytes())
-        }
-    }
+    ensure_font()
 }
 
 /// Encodes RGB pixels as PNG: fast deflate after the Paeth filter on every row. Plotters'
@@ -224,117 +273,4 @@ fn segments(table: &Table, column: usize, log_x: bool, log_y: bool) -> Vec<Vec<(
         out.push(current);
     }
     out
-}
-
-fn render<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
-    table: &Table,
-    panels: &[Panel],
-    opts: &PlotOptions,
-) -> Result<(), OutputError> {
-    let m = Metrics::for_size(opts.width, opts.height);
-    root.fill(&WHITE).map_err(plot_err)?;
-    let body = if opts.title.is_empty() {
-        root.margin(m.em(0.6), 0, 0, 0)
-    } else {
-        let font = (style::FAMILY, m.title).into_font().color(&BLACK);
-        root.titled(&opts.title, font)
-            .map_err(plot_err)?
-            .margin(m.em(0.3), 0, 0, 0)
-    };
-    let n = panels.len() as u32;
-    let (_, body_h) = body.dim_in_pixel();
-    let x_area_bottom = m.em(3.2);
-    let x_area_inner = m.em(0.5);
-    let gap = m.em(0.7);
-    let bottom_margin = m.em(0.4);
-    let fixed = x_area_bottom + (n - 1) * x_area_inner + (n - 1) * gap + bottom_margin;
-    let plot_h = body_h.saturating_sub(fixed) / n;
-    if plot_h < m.em(3.0) {
-        return Err(OutputError::Plot(format!(
-            "a {}x{} figure is too small for {n} panels",
-            opts.width, opts.height
-        )));
-    }
-    let y_ticks = (plot_h as f64 / (1.8 * m.font)).clamp(2.0, 10.0) as usize;
-    let plans: Vec<PanelPlan> = panels
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let values = p.columns.iter().flat_map(|&c| {
-                table.rows.iter().filter_map(move |r| {
-                    let x = r.first().copied().unwrap_or(f64::NAN);
-                    // The y range only counts points that will be drawn.
-                    plottable(x, opts.log_x).then(|| r.get(c).copied().unwrap_or(f64::NAN))
-                })
-            });
-            PanelPlan {
-                y: Axis::new(values, p.log_y, true, y_ticks),
-                y_label: p.y_label.clone(),
-                bottom: i + 1 == panels.len(),
-                series: p
-                    .columns
-                    .iter()
-                    .map(|&c| SeriesData {
-                        name: table.columns[c].clone(),
-                        segments: segments(table, c, opts.log_x, p.log_y),
-                    })
-                    .collect(),
-            }
-        })
-        .collect();
-    let label_font = (style::FAMILY, m.font).into_font();
-    let mut label_w = 0;
-    for plan in &plans {
-        for label in plan.y.labels() {
-            let (w, _) = body
-                .estimate_text_size(&label, &label_font.clone().into())
-                .map_err(plot_err)?;
-            label_w = label_w.max(w);
-        }
-    }
-    let y_area = label_w
-        + m.em(0.9)
-        + if plans.iter().any(|p| !p.y_label.is_empty()) {
-            m.em(1.6)
-        } else {
-            0
-        };
-    let right = m.em(1.5);
-    let plot_w = opts.width.saturating_sub(y_area + right + m.em(0.4));
-    let x_ticks = (plot_w as f64 / (4.5 * m.font)).clamp(2.0, 10.0) as usize;
-    // The mark is inside the x range even when the rows end before it.
-    let x_values = table
-        .rows
-        .iter()
-        .map(|r| r.first().copied().unwrap_or(f64::NAN))
-        .chain(opts.mark.as_ref().map(|m| m.x));
-    let x = Axis::new(x_values, opts.log_x, false, x_ticks);
-    let layout = Layout {
-        metrics: m,
-        y_area,
-        x_area_bottom,
-        x_area_inner,
-        gap,
-        right,
-        left: m.em(0.4),
-    };
-    let mut rest = body.margin(0, bottom_margin, 0, 0);
-    for plan in &plans {
-        let h = gap
-            + plot_h
-            + if plan.bottom {
-                x_area_bottom
-            } else {
-                x_area_inner
-            };
-        let (area, below) = if plan.bottom {
-            (rest.clone(), rest.clone())
-        } else {
-            rest.split_vertically(h)
-        };
-        draw_panel(&area, &x, plan, &opts.x_label, opts.mark.as_ref(), &layout)?;
-        rest = below;
-    }
-    root.present().map_err(plot_err)
 }
