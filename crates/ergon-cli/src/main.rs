@@ -10,6 +10,7 @@ mod interrupt;
 mod linearize;
 mod outputs;
 mod params;
+mod plots;
 mod progress;
 mod run;
 mod sweep;
@@ -139,9 +140,14 @@ struct RunArgs {
     /// Write the time history as CSV to this file.
     #[arg(short = 'o', long = "output", value_name = "FILE.csv")]
     output: Option<PathBuf>,
-    /// Plot the outputs against time into this file (.png or .svg).
+    /// Plot the outputs against time into this file (.png or .svg), in stacked panels grouped
+    /// by scale (or by the model's `plot` statement, or `--panels`).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// The panels of `--plot`: output columns, panels separated by `;` (`"x, y; P1, P2"`);
+    /// over the model's `plot` statement.
+    #[arg(long, value_name = "COLUMNS", requires = "plot")]
+    panels: Option<String>,
     #[command(flatten)]
     solver: SolverArgs,
     #[command(flatten)]
@@ -187,6 +193,9 @@ fn main() -> ExitCode {
             };
         }
     };
+    if std::env::var_os("ERGON_CHECK_LAYOUT").is_some() {
+        ergon_output::check_layout(true);
+    }
     let result = match cli.command {
         Command::Check { model } => check(&model),
         Command::Derive { model, latex, set } => derive(&model, latex, &set),

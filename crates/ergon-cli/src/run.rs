@@ -108,7 +108,14 @@ pub fn run(args: &RunArgs) -> Result<(), Exit> {
         result = crate::with_stdout(|out| ergon_output::write_listing(out, &table, &format));
     }
     report_notes(&run, args.stats);
-    result = crate::worst(result, write_files(args, &run, &table, &title, &input));
+    let groups = match &args.panels {
+        Some(spec) => crate::plots::parse_panels(spec),
+        None => compiled.model.plot_groups.clone(),
+    };
+    result = crate::worst(
+        result,
+        write_files(args, &run, &table, &title, &input, &groups),
+    );
     let kept = |when: &str| {
         let place = match &args.output {
             Some(out) => format!("; they are in `{}`, marked incomplete", out.display()),
@@ -160,6 +167,7 @@ fn write_files(
     table: &Table,
     title: &str,
     input: &Input,
+    groups: &[Vec<String>],
 ) -> Result<(), Exit> {
     // The plot's legend shows the time to six digits, as `%g` does.
     let short = |t: f64| {
@@ -203,7 +211,7 @@ fn write_files(
             },
             label: label.clone(),
         });
-        result = crate::worst(result, plot_run(p, table, title, input, mark));
+        result = crate::worst(result, plot_run(p, table, title, input, mark, groups));
     }
     result
 }
@@ -228,14 +236,15 @@ fn print_stats(run: &Run) {
     eprintln!("{line}");
 }
 
-/// `--plot`: the outputs against time; a run that ended early (`mark`) says so in its title
-/// and with a line at the time it ended.
+/// `--plot`: the outputs against time, in panels (`groups`, else by scale); a run that ended
+/// early (`mark`) says so in its title and with a line at the time it ended.
 fn plot_run(
     p: &std::path::Path,
     table: &Table,
     title: &str,
     input: &Input,
     mark: Option<ergon_output::Mark>,
+    groups: &[Vec<String>],
 ) -> Result<(), Exit> {
     if table.rows.is_empty() {
         report_error("nothing to plot: no rows were computed");
@@ -246,31 +255,37 @@ fn plot_run(
         Some(m) => format!("{title} (incomplete: {})", m.label),
         None => title.to_string(),
     };
+    let cols: Vec<usize> = (0..table.columns.len()).filter(|&c| c != time).collect();
+    // A deck's print list need not start with T: plot against the time column.
+    let mut t = Table::new(
+        &table.title,
+        std::iter::once(
+            table
+                .columns
+                .get(time)
+                .cloned()
+                .unwrap_or_else(|| "T".into()),
+        )
+        .chain(cols.iter().map(|&c| table.columns[c].clone())),
+    );
+    for r in &table.rows {
+        let row: Vec<f64> = std::iter::once(r.get(time).copied().unwrap_or(f64::NAN))
+            .chain(cols.iter().map(|&c| r[c]))
+            .collect();
+        t.push(&row);
+    }
+    let panels = crate::plots::panels(&t, groups).map_err(|e| {
+        report_error(&format!("--plot `{}`: {e}", p.display()));
+        Exit::INVALID
+    })?;
     let opts = PlotOptions {
         title,
         x_label: table.columns.get(time).cloned().unwrap_or_default(),
-        y_label: String::new(),
         mark,
+        height: crate::plots::height(panels.len()),
         ..PlotOptions::default()
     };
-    let cols: Vec<usize> = (0..table.columns.len()).filter(|&c| c != time).collect();
-    let plotted = if time == 0 {
-        ergon_output::plot(p, table, &cols, &opts)
-    } else {
-        // A deck's print list need not start with T: plot against the time column.
-        let mut t = Table::new(
-            &table.title,
-            std::iter::once("T".to_string()).chain(cols.iter().map(|&c| table.columns[c].clone())),
-        );
-        for r in &table.rows {
-            let row: Vec<f64> = std::iter::once(r[time])
-                .chain(cols.iter().map(|&c| r[c]))
-                .collect();
-            t.push(&row);
-        }
-        ergon_output::plot(p, &t, &(1..t.columns.len()).collect::<Vec<_>>(), &opts)
-    };
-    plotted.map_err(|e| {
+    crate::plots::write(p, &t, &panels, &opts).map_err(|e| {
         report_error(&format!("cannot write the plot `{}`: {e}", p.display()));
         Exit::INVALID
     })

@@ -272,6 +272,9 @@ pub struct Model {
     pub sweeps: Vec<SweepDecl>,
     /// The `sweep response = ...` request, if any.
     pub response: Option<ResponseDecl>,
+    /// The `plot` statement's panels: output column names, each panel in order (empty
+    /// without a `plot` statement: `--plot` then groups the outputs by scale).
+    pub plot_groups: Vec<Vec<String>>,
 }
 
 impl Model {

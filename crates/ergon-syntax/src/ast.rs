@@ -189,6 +189,16 @@ pub struct Expr {
     pub span: Span,
 }
 
+/// One curve of a `plot` statement: an output column as written (`q'`, `th[2]`, or a
+/// family's name for all of its columns).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotItem {
+    /// The column's name, blanks removed.
+    pub name: String,
+    /// Where it was written.
+    pub span: Span,
+}
+
 /// `a..b` or `i in a..b`: an integer range (both ends included), with its loop variable
 /// when one is written.
 #[derive(Clone, Debug, PartialEq)]
@@ -465,6 +475,8 @@ pub enum StmtKind {
     OutputFor(OutputLoop),
     /// `state p1 = 1200 : p1' = EXPR, ...`: first-order states with their derivatives.
     State(Vec<StateItem>),
+    /// `plot x, y; P1, P2`: the panels of a plot, each a list of output columns.
+    Plot(Vec<Vec<PlotItem>>),
     /// `when CONDITION: stop "message"` or `when CONDITION: set x' = -e*x'`: an event.
     When(crate::event::When),
     /// `init steady x, p1` or `init solve a : EQ = EQ`: initial values solved for.

@@ -28,8 +28,8 @@ mod span;
 
 pub use ast::{
     BinOp, CoordItem, EnergyKind, Expr, ExprKind, FamilyHead, Ident, IndexRange, InitEquation,
-    InitMode, InitStmt, InitUnknown, Module, OutputItem, OutputLoop, ParamItem, Setting, StateItem,
-    Stmt, StmtKind, SweepStmt, UnaryOp,
+    InitMode, InitStmt, InitUnknown, Module, OutputItem, OutputLoop, ParamItem, PlotItem, Setting,
+    StateItem, Stmt, StmtKind, SweepStmt, UnaryOp,
 };
 pub use diagnostic::{suggest, Diagnostic, Label, Severity};
 pub use event::{Assignment, EventAction, Message, MessagePart, NumberFormat, When};

@@ -11,6 +11,7 @@ mod init;
 mod loops;
 mod names;
 mod passes;
+mod plots;
 mod ranges;
 mod settings;
 mod states;

@@ -28,6 +28,7 @@ impl Elaborator<'_> {
         let st = self.statements(module);
         self.check_model(module, &st.forces, &st.energy_spans);
         let outputs = self.outputs(st.outputs);
+        let plot_groups = self.plot_groups(module, &outputs);
         let inits = self.inits(&st.inits);
         if !self
             .diags
@@ -68,6 +69,7 @@ impl Elaborator<'_> {
             events: st.events,
             sweeps: st.sweeps,
             response: st.response,
+            plot_groups,
         })
     }
 

@@ -8,6 +8,7 @@ mod layout;
 mod style;
 
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use plotters::prelude::*;
 
@@ -149,7 +150,7 @@ pub fn plot_panels_geometry(
     let format = format_of(path)?;
     check(table, panels, opts)?;
     let size = (opts.width, opts.height);
-    match format {
+    let geometry = match format {
         Format::Png => {
             let mut pixels = vec![0u8; opts.width as usize * opts.height as usize * 3];
             let geometry = render(
@@ -159,14 +160,32 @@ pub fn plot_panels_geometry(
                 opts,
             )?;
             write_png(path, &pixels, size)?;
-            Ok(geometry)
+            geometry
         }
         Format::Svg => {
             let svg = plot_svg(table, panels, opts)?;
             crate::write_file(path, svg.as_bytes())?;
-            Ok(layout_of(table, panels, opts)?)
+            layout_of(table, panels, opts)?
         }
+    };
+    let broken = geometry.violations();
+    if LAYOUT_CHECK.load(Ordering::Relaxed) && !broken.is_empty() {
+        return Err(OutputError::Plot(format!(
+            "the figure breaks the layout rules: {}",
+            broken.join("; ")
+        )));
     }
+    Ok(geometry)
+}
+
+/// Whether [`plot_panels`] refuses a figure that breaks a layout rule.
+static LAYOUT_CHECK: AtomicBool = AtomicBool::new(false);
+
+/// Make every figure written from now on that breaks a layout rule
+/// ([`FigureGeometry::violations`]) an error (after it is written, so it can be looked at):
+/// for tests of whole programs.
+pub fn check_layout(on: bool) {
+    LAYOUT_CHECK.store(on, Ordering::Relaxed);
 }
 
 /// The figure of [`plot_panels`] as SVG text, for embedding in a page.

@@ -6,6 +6,7 @@
 
 mod expr;
 mod init;
+mod plot;
 mod stmt;
 mod sweep;
 #[cfg(test)]

@@ -60,6 +60,7 @@ impl Parser<'_> {
                 "init" => (self.init_stmt()?, head),
                 "when" => (self.when_stmt()?, head),
                 "sweep" => (self.sweep_stmt()?, head),
+                "plot" => (self.plot_stmt()?, head),
                 "F" if self.peek_kind() == Tok::LParen => self.force()?,
                 _ => match EnergyKind::from_letter(word) {
                     Some(kind) => (self.energy(kind)?, head),
