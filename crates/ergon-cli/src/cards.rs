@@ -640,6 +640,7 @@ impl SetRun<'_> {
             match ergon_sweep::write_frequency_response(
                 &self.dir.join("frequency_response.csv"),
                 &reports,
+                omega,
             ) {
                 Ok(0) => eprintln!(
                     "warning: no case has a frequency response; the Bode plot is not drawn"

@@ -393,7 +393,11 @@ fn write_response(
     let omega_name = match &request.omega {
         Omega::RadPerSec(n) | Omega::Hertz(n) => n.as_str(),
     };
-    match ergon_sweep::write_frequency_response(&dir.join("frequency_response.csv"), reports) {
+    match ergon_sweep::write_frequency_response(
+        &dir.join("frequency_response.csv"),
+        reports,
+        omega_name,
+    ) {
         Ok(0) => eprintln!("warning: no case has a frequency response; the Bode plot is not drawn"),
         Ok(_) => {
             let fig = format!("{title}: {} / {}", request.response, request.input);

@@ -109,7 +109,8 @@ fn three_frequencies_write_every_file_with_sane_numbers() {
             "omega_rad_s",
             "freq_hz",
             "amplitude_ratio",
-            "phase_deg"
+            "phase_deg",
+            "phase_unwrapped_deg"
         ]
     );
     assert_eq!(rows.len(), 3);

@@ -100,7 +100,10 @@ fn frequency_sweep_writes_every_file() {
     assert_eq!(last_x, single_last);
 
     let fr = lines(&out.join("frequency_response.csv"));
-    assert_eq!(fr[0], "case,omega_rad_s,freq_hz,amplitude_ratio,phase_deg");
+    assert_eq!(
+        fr[0],
+        "case,omega_rad_s,freq_hz,amplitude_ratio,phase_deg,phase_unwrapped_deg"
+    );
     assert_eq!(fr.len(), 11);
     for line in &fr[1..] {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();

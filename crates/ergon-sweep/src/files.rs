@@ -9,12 +9,16 @@ use ergon_output::{Panel, PlotOptions, Table};
 use crate::{CaseReport, SweepError};
 
 /// The header of `frequency_response.csv`, exactly.
-pub const FREQUENCY_RESPONSE_COLUMNS: [&str; 5] = [
+/// `phase_deg` is wrapped into (−180, 180]; `phase_unwrapped_deg` is the same angle plus
+/// the multiple of 360° that makes it continuous along frequency (from the lowest frequency,
+/// whose phase is the wrapped one), so a lagging system goes on past −180°.
+pub const FREQUENCY_RESPONSE_COLUMNS: [&str; 6] = [
     "case",
     "omega_rad_s",
     "freq_hz",
     "amplitude_ratio",
     "phase_deg",
+    "phase_unwrapped_deg",
 ];
 
 /// `case_001.csv`: the case number with at least three digits, more when the sweep has more
@@ -123,22 +127,68 @@ pub fn write_summary(
 
 /// `frequency_response.csv` with the columns [`FREQUENCY_RESPONSE_COLUMNS`]: one row per
 /// case that has a fitted point, in case order (cases that failed, stopped or could not be
-/// fitted are left out; `summary.csv` says why). Returns the number of rows.
-pub fn write_frequency_response(path: &Path, reports: &[CaseReport]) -> Result<usize, SweepError> {
+/// fitted are left out; `summary.csv` says why). `omega_name` is the swept frequency's name:
+/// the phase is unwrapped along it within each combination of the other swept values.
+/// Returns the number of rows.
+pub fn write_frequency_response(
+    path: &Path,
+    reports: &[CaseReport],
+    omega_name: &str,
+) -> Result<usize, SweepError> {
     let mut records = vec![FREQUENCY_RESPONSE_COLUMNS.map(String::from).to_vec()];
-    for r in reports {
-        if let Some(Ok(p)) = &r.response {
+    let unwrapped = unwrapped_phases(reports, omega_name);
+    for (r, u) in reports.iter().zip(unwrapped) {
+        if let (Some(Ok(p)), Some(u)) = (&r.response, u) {
             records.push(vec![
                 r.case.number.to_string(),
                 num(p.omega),
                 num(p.freq_hz()),
                 num(p.amplitude_ratio),
                 num(p.phase_deg),
+                num(u),
             ]);
         }
     }
     write_records(path, &records)?;
     Ok(records.len() - 1)
+}
+
+/// The other swept values of a case (`c=0.5, k=10`): the cases of one curve of the response.
+fn group_label(r: &CaseReport, omega_name: &str) -> String {
+    r.case
+        .values
+        .iter()
+        .filter(|(n, _)| n != omega_name)
+        .map(|(n, v)| format!("{n}={v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Each case's phase in degrees, unwrapped along frequency within its group (the cases
+/// with the same other swept values): the lowest frequency keeps its wrapped phase, and each
+/// next one is its wrapped phase plus the multiple of 360° nearest the previous. `None` for a
+/// case with no fitted point.
+pub fn unwrapped_phases(reports: &[CaseReport], omega_name: &str) -> Vec<Option<f64>> {
+    let mut out = vec![None; reports.len()];
+    let mut order: Vec<(String, f64, usize, f64)> = reports
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| match &r.response {
+            Some(Ok(p)) => Some((group_label(r, omega_name), p.omega, i, p.phase_deg)),
+            _ => None,
+        })
+        .collect();
+    order.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut prev: Option<(&str, f64)> = None;
+    for (label, _, i, phase) in &order {
+        let value = match prev {
+            Some((l, last)) if l == label => phase + 360.0 * ((last - phase) / 360.0).round(),
+            _ => *phase,
+        };
+        out[*i] = Some(value);
+        prev = Some((label, value));
+    }
+    out
 }
 
 /// The Bode plot (PNG or SVG by extension): magnitude in dB over phase in degrees against
@@ -153,17 +203,10 @@ pub fn plot_bode(
 ) -> Result<bool, SweepError> {
     let points: Vec<(String, f64, f64, f64)> = reports
         .iter()
-        .filter_map(|r| match &r.response {
-            Some(Ok(p)) => {
-                let label = r
-                    .case
-                    .values
-                    .iter()
-                    .filter(|(n, _)| n != omega_name)
-                    .map(|(n, v)| format!("{n}={v}"))
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                Some((label, p.freq_hz(), p.magnitude_db(), p.phase_deg))
+        .zip(unwrapped_phases(reports, omega_name))
+        .filter_map(|(r, u)| match (&r.response, u) {
+            (Some(Ok(p)), Some(u)) => {
+                Some((group_label(r, omega_name), p.freq_hz(), p.magnitude_db(), u))
             }
             _ => None,
         })

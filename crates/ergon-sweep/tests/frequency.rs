@@ -6,8 +6,8 @@ mod common;
 use common::{spec_for, sweep_of};
 use ergon_engine::{Backend, Compiled, RunOptions};
 use ergon_sweep::{
-    plan_response, plot_bode, run_sweep, write_frequency_response, Omega, ResponsePlan,
-    ResponseRequest, Status, SweepSpec,
+    plan_response, plot_bode, run_sweep, unwrapped_phases, write_frequency_response, Omega,
+    ResponsePlan, ResponseRequest, Status, SweepSpec,
 };
 
 /// ζ = c/(2√(km)) = 0.2: the transient decays as e^{−0.4t}, below 1e-8 of the response by
@@ -105,12 +105,12 @@ fn driven_oscillator_matches_the_analytic_response() {
     let dir = std::env::temp_dir().join(format!("ergon-sweep-bode-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("frequency_response.csv");
-    assert_eq!(write_frequency_response(&path, &reports).unwrap(), 7);
+    assert_eq!(write_frequency_response(&path, &reports, "w").unwrap(), 7);
     let text = std::fs::read_to_string(&path).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(
         lines[0],
-        "case,omega_rad_s,freq_hz,amplitude_ratio,phase_deg"
+        "case,omega_rad_s,freq_hz,amplitude_ratio,phase_deg,phase_unwrapped_deg"
     );
     let last: Vec<f64> = lines[7].split(',').map(|v| v.parse().unwrap()).collect();
     assert_eq!(last[0], 7.0);
@@ -123,6 +123,7 @@ fn driven_oscillator_matches_the_analytic_response() {
         last[4] < -170.0,
         "far above resonance the response is in antiphase"
     );
+    assert_eq!(last[5], last[4], "a second-order lag never passes −180°");
     let bode = dir.join("bode.png");
     assert!(plot_bode(&bode, "Driven", "w", &reports).unwrap());
     let bytes = std::fs::read(&bode).unwrap();
@@ -206,4 +207,59 @@ fn bad_signals_and_omega_are_refused() {
         "{:?}",
         diagnostics[0]
     );
+}
+
+/// Two masses in a chain, the force on the first, the response of the second: the phase
+/// goes from 0 to −360°, and unwrapped it passes −180° without a jump.
+const CHAIN: &str = r#"
+param m = 1, k = 4, c = 0.4, F0 = 1, w = 1
+coord x1 = 0, x1' = 0, x2 = 0, x2' = 0
+T = 1/2*m*x1'^2 + 1/2*m*x2'^2
+V = 1/2*k*x1^2 + 1/2*k*(x2 - x1)^2
+D = 1/2*c*x1'^2 + 1/2*c*x2'^2
+F(x1) = F0*sin(w*t)
+sim stop = 80, print = 0.01, rtol = 1e-9, atol = 1e-12
+output x2
+"#;
+
+#[test]
+fn the_phase_of_a_fourth_order_lag_is_unwrapped_past_minus_180() {
+    let request = ResponseRequest {
+        response: "x2".into(),
+        input: "F0*sin(w*t)".into(),
+        omega: Omega::RadPerSec("w".into()),
+        periods: 1,
+    };
+    let (plan, compiled) = planned(CHAIN, &request);
+    let cs = sweep_of(&["w=0.3:6:12:log"]);
+    let base = RunOptions::default();
+    let spec = SweepSpec {
+        response: Some(&plan),
+        threads: 2,
+        ..spec_for(&compiled, &cs, &base)
+    };
+    let reports = run_sweep(&spec, |_| {}).unwrap();
+    let phases: Vec<f64> = unwrapped_phases(&reports, "w")
+        .into_iter()
+        .map(Option::unwrap)
+        .collect();
+    assert!(
+        phases.windows(2).all(|w| (w[1] - w[0]).abs() < 180.0),
+        "{phases:?}"
+    );
+    assert!(
+        phases.windows(2).all(|w| w[1] <= w[0] + 1e-6),
+        "lags grow: {phases:?}"
+    );
+    let last = *phases.last().unwrap();
+    assert!(last < -300.0 && last > -360.0, "{phases:?}");
+    // Wrapped, the same angles jump from about −180 to +180.
+    let wrapped: Vec<f64> = reports
+        .iter()
+        .map(|r| r.response.as_ref().unwrap().as_ref().unwrap().phase_deg)
+        .collect();
+    assert!(wrapped.iter().any(|&p| p > 0.0), "{wrapped:?}");
+    for (u, w) in phases.iter().zip(&wrapped) {
+        assert!(((u - w) / 360.0 - ((u - w) / 360.0).round()).abs() < 1e-12);
+    }
 }

@@ -165,10 +165,10 @@ fn failed_cases_are_recorded_and_the_others_go_on() {
     );
     // No response was asked for: the file has only its header.
     let fr = dir.join("frequency_response.csv");
-    assert_eq!(write_frequency_response(&fr, &reports).unwrap(), 0);
+    assert_eq!(write_frequency_response(&fr, &reports, "w").unwrap(), 0);
     assert_eq!(
         std::fs::read_to_string(&fr).unwrap(),
-        "case,omega_rad_s,freq_hz,amplitude_ratio,phase_deg\n"
+        "case,omega_rad_s,freq_hz,amplitude_ratio,phase_deg,phase_unwrapped_deg\n"
     );
 }
 

@@ -26,6 +26,9 @@ pub(crate) struct SeriesData {
 pub(crate) struct PanelPlan {
     pub y: Axis,
     pub y_label: String,
+    /// The y label as drawn: its lines (read upwards, the first at the left) and font size.
+    pub y_label_lines: Vec<String>,
+    pub y_label_font: f64,
     /// The bottom panel carries the x tick numbers and the x label.
     pub bottom: bool,
     pub series: Vec<SeriesData>,
@@ -157,10 +160,12 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(
         let (_, h) = texts.size(&y_note, m.font)?;
         texts.draw(&y_note, m.font, (p.x0, p.y0 - h - pad), false)?;
     }
-    if !plan.y_label.is_empty() {
-        let (w, _) = texts.size(&plan.y_label, m.font)?;
+    let mut lx = place.y_label_x;
+    for line in &plan.y_label_lines {
+        let (w, h) = texts.size(line, plan.y_label_font)?;
         let y = p.y0 + (p.height() - w).max(0) / 2;
-        texts.draw(&plan.y_label, m.font, (place.y_label_x, y), true)?;
+        texts.draw(line, plan.y_label_font, (lx, y), true)?;
+        lx += h;
     }
     for &v in &x.ticks {
         let px = to_px(x, v, p.x0, p.width());

@@ -33,7 +33,7 @@ pub(crate) fn render<DB: DrawingBackend>(
     let margin = m.em(0.6) as i32;
     let mut top = margin;
     if !opts.title.is_empty() {
-        let (size, lines) = fit_title(&texts, &opts.title, m.title, w - 2 * margin)?;
+        let (size, lines) = fit_text(&texts, &opts.title, m.title, w - 2 * margin, 3)?;
         for line in &lines {
             let (lw, lh) = texts.size(line, size)?;
             texts.draw(line, size, ((w - lw) / 2, top), false)?;
@@ -114,8 +114,20 @@ pub(crate) fn render<DB: DrawingBackend>(
             label_w = label_w.max(texts.size(&label, m.font)?.0);
         }
     }
-    let y_label_col = if plans.iter().any(|p| !p.y_label.is_empty()) {
-        texts.size("Xg", m.font)?.1 + em(0.4)
+    // y labels: smaller, then on two lines, then shortened, to fit the panel's height.
+    let mut y_label_lines = 0;
+    for plan in &mut plans {
+        if plan.y_label.is_empty() {
+            continue;
+        }
+        let (size, lines) = fit_text(&texts, &plan.y_label, m.font, plot_h, 2)?;
+        y_label_lines = y_label_lines.max(lines.len());
+        plan.y_label_font = size;
+        plan.y_label_lines = lines;
+    }
+    let line_h = texts.size("Xg", m.font)?.1;
+    let y_label_col = if y_label_lines > 0 {
+        y_label_lines as i32 * line_h + em(0.4)
     } else {
         0
     };
@@ -128,9 +140,6 @@ pub(crate) fn render<DB: DrawingBackend>(
             "a {}x{} figure is too narrow for its labels and legend",
             opts.width, opts.height
         )));
-    }
-    for plan in &mut plans {
-        plan.y_label = shorten(&texts, &plan.y_label, m.font, plot_h)?;
     }
     let x_label = shorten(&texts, &opts.x_label, m.font, plot_w)?;
     let x = x_axis(&texts, table, opts, plot_w, m)?;
@@ -183,6 +192,8 @@ fn plans(table: &Table, panels: &[Panel], opts: &PlotOptions, y_ticks: usize) ->
             PanelPlan {
                 y: Axis::new(values, p.log_y, true, y_ticks),
                 y_label: p.y_label.clone(),
+                y_label_lines: Vec::new(),
+                y_label_font: 0.0,
                 bottom: i + 1 == panels.len(),
                 series: p
                     .columns
@@ -212,7 +223,7 @@ fn x_axis<DB: DrawingBackend>(
         .map(|r| r.first().copied().unwrap_or(f64::NAN))
         .chain(opts.mark.as_ref().map(|m| m.x))
         .collect();
-    let mut max = (f64::from(plot_w) / (4.5 * m.font)).clamp(MIN_TICKS as f64, 12.0) as usize;
+    let mut max = (f64::from(plot_w) / (3.5 * m.font)).clamp(MIN_TICKS as f64, 12.0) as usize;
     loop {
         let x = Axis::new(x_values.iter().copied(), opts.log_x, false, max);
         let mut widest = 0;
@@ -227,12 +238,14 @@ fn x_axis<DB: DrawingBackend>(
     }
 }
 
-/// The title's font size and lines: smaller until it fits `width`, then wrapped at spaces.
-fn fit_title<DB: DrawingBackend>(
+/// The font size and lines of `title`: up to a quarter smaller until it fits `width`, then
+/// wrapped at spaces into at most `max_lines` lines, the last shortened if need be.
+fn fit_text<DB: DrawingBackend>(
     texts: &Texts<DB>,
     title: &str,
     size: f64,
     width: i32,
+    max_lines: usize,
 ) -> Result<(f64, Vec<String>), OutputError> {
     let mut size = size;
     let floor = (size * 0.75).max(MIN_FONT);
@@ -245,7 +258,7 @@ fn fit_title<DB: DrawingBackend>(
             Some(last) => format!("{last} {word}"),
             None => word.to_string(),
         };
-        if lines.is_empty() || texts.size(&joined, size)?.0 <= width {
+        if lines.is_empty() || lines.len() >= max_lines || texts.size(&joined, size)?.0 <= width {
             match lines.last_mut() {
                 Some(last) => *last = joined,
                 None => lines.push(joined),
