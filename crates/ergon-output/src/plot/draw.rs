@@ -216,12 +216,13 @@ fn legend<DB: DrawingBackend>(
     let (x0, y0) = (place.legend_x, place.plot.y0);
     let mut width = 0;
     let mut y = y0 + pad;
+    // The mark's entry, shortened like the others, comes last.
+    let curves = place.legend_names.len() - usize::from(mark.is_some());
     let entries = place
         .legend_names
         .iter()
         .enumerate()
-        .map(|(i, name)| (name.as_str(), Some(i)))
-        .chain(mark.map(|mk| (mk.label.as_str(), None)));
+        .map(|(i, name)| (name.as_str(), (i < curves).then_some(i)));
     for (name, i) in entries {
         let mid = y + line_h / 2;
         let (colour, dash) = match i {

@@ -108,6 +108,9 @@ impl FigureGeometry {
             }
         }
         for (k, p) in self.panels.iter().enumerate() {
+            if !image.contains(&p.legend) {
+                out.push(format!("the legend of panel {k} leaves the image"));
+            }
             for d in &p.data {
                 if p.legend.overlaps(d) {
                     out.push(format!("the legend of panel {k} covers a curve"));

@@ -61,9 +61,15 @@ pub(crate) fn render<DB: DrawingBackend>(
     // The legend column: the widest entry of any panel, in a font that fits.
     let names: Vec<Vec<String>> = plans
         .iter()
-        .map(|p| p.series.iter().map(|s| s.name.clone()).collect())
+        .map(|p| {
+            p.series
+                .iter()
+                .map(|s| s.name.clone())
+                .chain(opts.mark.iter().map(|m| m.label.clone()))
+                .collect()
+        })
         .collect();
-    let most = names.iter().map(Vec::len).max().unwrap_or(0) + usize::from(opts.mark.is_some());
+    let most = names.iter().map(Vec::len).max().unwrap_or(0);
     let mut legend_font = (m.font * 0.9)
         .min(f64::from(plot_h) / (1.35 * most.max(1) as f64 + 0.8))
         .max(MIN_FONT);
@@ -99,11 +105,7 @@ pub(crate) fn render<DB: DrawingBackend>(
         legend_names.push(fitted);
     }
     let mut legend_w = 0;
-    for s in legend_names
-        .iter()
-        .flatten()
-        .chain(opts.mark.iter().map(|m| &m.label))
-    {
+    for s in legend_names.iter().flatten() {
         legend_w = legend_w.max(entry_w(&texts, s, legend_font)?);
     }
     let legend_w = legend_w.min(max_legend) + (legend_font * 0.4) as i32;
