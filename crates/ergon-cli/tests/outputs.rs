@@ -220,7 +220,8 @@ fn the_plot_of_a_failed_run_is_marked_in_its_title_and_at_the_failure() {
     let legend = svg
         .lines()
         .filter(|l| l.trim().starts_with("failed at t = 0.9"));
-    assert_eq!(legend.count(), 1, "legend of the line");
+    // (in each panel's legend: the outputs may be stacked in panels by scale)
+    assert!(legend.count() >= 1, "legend of the line");
     // A complete run's plot has neither.
     let o = Command::new(env!("CARGO_BIN_EXE_ergon"))
         .args(["run", "blow.erg", "-q", "--stop", "0.5", "--plot", "ok.svg"])
