@@ -313,6 +313,9 @@ pub struct Model {
     /// Initial positions and velocities that the consistent initialization must keep
     /// (`init keep theta, theta'`), with where each was listed.
     pub keep: Vec<(Unknown, Span)>,
+    /// The `plot` statement's panels: output column names, each panel in order (empty
+    /// without a `plot` statement: `--plot` then groups the outputs by scale).
+    pub plot_groups: Vec<Vec<String>>,
 }
 
 impl Model {

@@ -689,7 +689,10 @@ fn time_derivative_follows_a_path() {
             out
         };
         let c0 = choices(t0);
-        if [-2.0, -1.0, 1.0, 2.0].iter().any(|k| choices(t0 + k * h) != c0) {
+        if [-2.0, -1.0, 1.0, 2.0]
+            .iter()
+            .any(|k| choices(t0 + k * h) != c0)
+        {
             return Ok(false);
         }
         let vals: Vec<f64> = [-2.0, -1.0, 0.0, 1.0, 2.0]

@@ -29,6 +29,7 @@ impl Elaborator<'_> {
         self.check_model(module, &st.forces, &st.energy_spans);
         self.check_keep();
         let outputs = self.outputs(st.outputs);
+        let plot_groups = self.plot_groups(module, &outputs);
         let inits = self.inits(&st.inits);
         if !self.diags.has_error() {
             let mut init_roots: Vec<ExprId> =
@@ -71,6 +72,7 @@ impl Elaborator<'_> {
             response: st.response,
             constraints: std::mem::take(&mut self.constraints),
             keep: std::mem::take(&mut self.keep),
+            plot_groups,
         })
     }
 

@@ -61,6 +61,7 @@ impl Parser<'_> {
                 "when" => (self.when_stmt()?, head),
                 "sweep" => (self.sweep_stmt()?, head),
                 "constraint" => (self.constraint_stmt()?, head),
+                "plot" => (self.plot_stmt()?, head),
                 "F" if self.peek_kind() == Tok::LParen => self.force()?,
                 _ => match EnergyKind::from_letter(word) {
                     Some(kind) => (self.energy(kind)?, head),
