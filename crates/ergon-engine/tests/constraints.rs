@@ -463,6 +463,43 @@ output th, s, s'
     assert!(last[2] < 0.2316, "it moved before it stuck: {last:?}");
 }
 
+#[test]
+fn a_constrained_slider_sticks_to_a_moving_belt() {
+    // Stuck, the slider moves with the belt (s' = vb, not 0): the projection onto the
+    // constraints must leave that velocity alone and move the crank's instead.
+    let model = "
+param vb = 0.02, r = 0.05, Lr = 0.2, Jc = 2e-3, mr = 0.5, ms = 1.0, k = 400, Fc = 2
+coord th = 0.8, th' = 0
+coord phi = 0.2, phi' = 0
+coord s = 0.25, s' = 0
+init keep th
+let xr = r*cos(th) + Lr/2*cos(phi)
+let yr = r*sin(th) - Lr/2*sin(phi)
+T = 1/2*Jc*th'^2 + 1/2*mr*(xr'^2 + yr'^2) + 1/2*(mr*Lr^2/12)*phi'^2 + 1/2*ms*s'^2
+V = 1/2*k*(s - 0.22)^2
+F(s) = Fc*sign(1, vb - s')
+constraint pin: [r*cos(th) + Lr*cos(phi), r*sin(th) - Lr*sin(phi)] = [s, 0]
+sim stop = 0.6, print = 0.05
+output s, slip = s' - vb
+";
+    let run = run_source(model, &RunOptions::default());
+    let (s, slip) = (column(&run, "s"), column(&run, "slip"));
+    let stuck: Vec<usize> = (0..slip.len()).filter(|&i| slip[i] == 0.0).collect();
+    assert!(stuck.len() >= 5, "stuck at {stuck:?}: {slip:?}");
+    let (first, last) = (stuck[0], *stuck.last().unwrap());
+    assert_eq!(
+        stuck.len(),
+        last - first + 1,
+        "it slipped while stuck: {slip:?}"
+    );
+    // Carried until the spring pulls with more than Fc.
+    assert!(400.0 * (s[last] - 0.22) < 2.0, "{s:?}");
+    assert!(
+        last + 1 < s.len() && 400.0 * (s[last + 1] - 0.22) > 2.0,
+        "{s:?}"
+    );
+}
+
 /// A reference CSV's column.
 fn ref_column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
     let k = header.iter().position(|c| c == name).expect("column");

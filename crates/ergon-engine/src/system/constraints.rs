@@ -234,14 +234,11 @@ impl MechSystem {
         let project = c.project;
         let (before, moved) = if project {
             let mut free = vec![true; 2 * n];
-            if self.stiction.any_stuck() {
-                // A stuck coordinate's velocity is held at exactly 0 (see `stiction`): the
-                // others take up the correction.
-                for i in 0..n {
-                    if y[n + i] == 0.0 {
-                        free[n + i] = false;
-                    }
-                }
+            // A velocity that a stuck friction term holds (see `stiction`) stays as it is,
+            // the others take up the correction; when they cannot, all of them move (and
+            // the term is released if its slip no longer holds).
+            for j in self.stiction.held_velocities() {
+                free[n + j] = false;
             }
             let old = y.to_vec();
             let before = match self.project(t, y, &free, 1e-14) {

@@ -213,6 +213,18 @@ impl Stiction {
         !self.stuck.is_empty()
     }
 
+    /// The coordinates whose velocity a stuck term holds by itself (its slip is that one
+    /// velocity: `w = c·x' + r`, `x'` set so that `w` is 0): a projection onto
+    /// constraints must leave these velocities as they are.
+    pub fn held_velocities(&self) -> impl Iterator<Item = usize> + '_ {
+        self.stuck
+            .iter()
+            .filter_map(|&(d, ..)| match self.slips[d].as_ref()?.coefs[..] {
+                [(j, _)] => Some(j),
+                _ => None,
+            })
+    }
+
     /// The guard of disc `k` if it is stuck: `limit - |μ|` (the limit is 1 but for a
     /// `friction` term with a larger breakaway force).
     pub fn stuck_guard(&self, k: usize) -> Option<f64> {
@@ -236,10 +248,11 @@ impl MechSystem {
         self.inputs[self.mode_base + k] = m;
     }
 
-    /// The switching quantity `w` of disc `k` at `(t, y)` (the program's guard output).
+    /// The switching quantity `w` of disc `k` at `(t, y)` (the program's guard output,
+    /// after `G` and `γ` in a constrained model).
     fn slip_value(&mut self, t: f64, y: &[f64], k: usize) -> f64 {
         self.run(t, y);
-        self.outputs[self.n_mass + self.n + k]
+        self.outputs[self.guard_base + k]
     }
 
     /// `ṙ`, the rate of the part of `w` without velocities, along the motion at `(t, y)`:
