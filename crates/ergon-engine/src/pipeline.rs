@@ -394,10 +394,15 @@ fn mech_error(model: &Model, error: MechError) -> EngineError {
 /// `init` statement needs them solved: the mechanics are checked by [`ergon_mech::check`],
 /// in time linear in the model, where the equations hold an `n × n` mass matrix (`ergon
 /// check` of a chain of 100,000 masses). A model with `init` statements or constraints is
-/// compiled, so that its initial point is solved (or made consistent) as a run would.
+/// compiled, so that its initial point is solved (or made consistent) as a run would, and
+/// so is a model with `friction(Fk, Fs, w)` terms, whose breakaway limits are attached to
+/// the sign terms of the derived equations (`stiction::LimitCode`).
 pub fn check(mut model: Model) -> Result<(), EngineError> {
     // A constrained start is made consistent by Newton's method on the compiled constraints.
-    if !model.inits.is_empty() || !model.constraints.is_empty() {
+    // A `friction` term must be a sign term of the equations of motion, which only
+    // deriving them shows: the term may cancel, or another sign on its velocity serve.
+    if !model.inits.is_empty() || !model.constraints.is_empty() || !model.static_friction.is_empty()
+    {
         let compiled = compile(model, Backend::Interpreter)?;
         return compiled.prepare(&RunOptions::default()).map(|_| ());
     }
