@@ -37,6 +37,10 @@ fn examples() -> Vec<String> {
     out
 }
 
+/// Examples whose run ends by a failure on purpose (exit status 2): the bouncing ball's
+/// impacts accumulate (Zeno), and the run ends at their limit time.
+const ENDS_EARLY: [&str; 1] = ["models/bouncing_ball.erg"];
+
 #[test]
 fn every_example_plot_keeps_the_layout_rules() {
     let dir = scratch("layout");
@@ -45,7 +49,20 @@ fn every_example_plot_keeps_the_layout_rules() {
             let stem = model.replace('/', "_");
             let plot = dir.join(format!("{stem}.{ext}"));
             let o = checked(&["run", &model, "-q", "--plot", plot.to_str().unwrap()]);
-            assert!(o.status.success(), "{model} ({ext}): {}", stderr(&o));
+            let err = stderr(&o);
+            if ENDS_EARLY.contains(&model.as_str()) {
+                // Its figure, marked incomplete, keeps the rules all the same: the only
+                // error is the simulation's (a broken figure's would be another, and the
+                // exit status, the worst of the two, would not show it).
+                assert_eq!(o.status.code(), Some(2), "{model} ({ext}): {err}");
+                let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+                assert!(
+                    errors.len() == 1 && errors[0].starts_with("error: the simulation failed"),
+                    "{model} ({ext}): {err}"
+                );
+            } else {
+                assert!(o.status.success(), "{model} ({ext}): {err}");
+            }
             assert!(plot.is_file(), "{model}: no figure");
         }
     }
