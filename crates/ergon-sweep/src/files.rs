@@ -74,6 +74,22 @@ fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError>
     ergon_output::write_file(path, &bytes).map_err(SweepError::Output)
 }
 
+/// The columns of `summary.csv` (see [`write_summary`]), also those of the Python package's
+/// summary table.
+pub fn summary_header(swept: &[String], outputs: &[String]) -> Vec<String> {
+    let mut header: Vec<String> = vec!["case".into()];
+    header.extend(swept.iter().cloned());
+    header.extend(["status", "message", "wall_s", "steps", "rhs_evals", "t_end"].map(String::from));
+    for name in outputs {
+        let mut column = name.clone();
+        while header.contains(&column) {
+            column.push_str("_final");
+        }
+        header.push(column);
+    }
+    header
+}
+
 /// `summary.csv`: one row per case with `case`, the swept values (one column per swept
 /// name), `status` (ok, failed, stopped), `message`, `wall_s`, `steps`, `rhs_evals`, `t_end`
 /// (the time of the last computed row) and the value of each output at that row. An output
@@ -85,17 +101,7 @@ pub fn write_summary(
     outputs: &[String],
     reports: &[CaseReport],
 ) -> Result<(), SweepError> {
-    let mut header: Vec<String> = vec!["case".into()];
-    header.extend(swept.iter().cloned());
-    header.extend(["status", "message", "wall_s", "steps", "rhs_evals", "t_end"].map(String::from));
-    for name in outputs {
-        let mut column = name.clone();
-        while header.contains(&column) {
-            column.push_str("_final");
-        }
-        header.push(column);
-    }
-    let mut records = vec![header];
+    let mut records = vec![summary_header(swept, outputs)];
     for r in reports {
         let mut row = vec![r.case.number.to_string()];
         row.extend(

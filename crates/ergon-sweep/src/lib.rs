@@ -19,8 +19,8 @@ mod signals;
 pub use cases::{cases, Case, ParamSpec, MAX_CASES};
 pub use error::SweepError;
 pub use files::{
-    case_file_name, create_dir, plot_bode, write_case_csv, write_frequency_response, write_summary,
-    FREQUENCY_RESPONSE_COLUMNS,
+    case_file_name, create_dir, plot_bode, summary_header, write_case_csv,
+    write_frequency_response, write_summary, FREQUENCY_RESPONSE_COLUMNS,
 };
 pub use fit::{
     fit_sine, frequency_point, last_periods, wrap_degrees, FitError, FrequencyPoint, SineFit,
