@@ -1,6 +1,6 @@
 //! `Model`: a compiled model, run many times from Python.
 
-use std::sync::RwLock;
+use std::sync::{Mutex, RwLock};
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
@@ -31,6 +31,9 @@ pub struct Model {
     pub(crate) deck: bool,
     /// For a deck: the print list's names and, for each, its column in a run (0 is `t`).
     pub(crate) print_list: Option<Vec<(String, Option<usize>)>>,
+    /// A copy of the model in which a run's own `sim` times are set and checked (made on
+    /// first use), so that checking them never waits for the runs that share `compiled`.
+    pub(crate) sim_checker: Mutex<Option<ergon_model::Model>>,
 }
 
 /// A run's `sim` times given from Python (`stop`, `print_interval`).
@@ -52,6 +55,7 @@ impl Model {
                 path,
                 deck,
                 print_list,
+                sim_checker: Mutex::new(None),
             }),
             Err(Failure::Diagnostics(d)) => Err(model_error(py, &d, &text, &path)),
             Err(Failure::Engine(e)) => Err(engine_error(py, &e, &text, &path)),
@@ -66,22 +70,26 @@ impl Model {
         self.compiled.write().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// Check the run's values and settings as `ergon run` does (the `sim` times given from
-    /// Python set in the model as `--stop` and `--print` do, for the check only), then run
-    /// with the lock shared so that other threads run at the same time.
+    /// Check the run's values and settings as `ergon run` does, and run, with the lock
+    /// shared so that other threads run at the same time. The `sim` times given from
+    /// Python are set in a copy of the model as `--stop` and `--print` set them, and checked
+    /// there by the model's own rule (`Model::sim_values`: the stop after the start, the
+    /// default print interval a hundredth of the run, the limit of print times).
     pub(crate) fn run(&self, opts: &RunOptions, times: Times) -> Result<Run, EngineError> {
-        let prepared = if times.stop.is_none() && times.print.is_none() {
-            self.read().prepare(opts)?
-        } else {
-            let mut c = self.write();
-            let saved = c.model.sim.clone();
-            set_sim(&mut c, times);
-            let prepared = c.prepare(opts);
-            c.model.sim = saved;
-            prepared?
-        };
-        let (values, _sim, method, settings) = prepared;
-        Ok(self.read().run_with(&values, &settings, method))
+        let compiled = self.read();
+        let (values, _sim, method, mut settings) = compiled.prepare(opts)?;
+        if times.stop.is_some() || times.print.is_some() {
+            let mut guard = self.sim_checker.lock().unwrap_or_else(|e| e.into_inner());
+            let checker = guard.get_or_insert_with(|| compiled.model.clone());
+            let saved = checker.sim.clone();
+            set_sim(checker, times);
+            let sim = checker.sim_values(&values.params);
+            checker.sim = saved;
+            let sim = sim?;
+            settings.t1 = sim.stop;
+            settings.print_interval = sim.print;
+        }
+        Ok(compiled.run_with(&values, &settings, method))
     }
 
     /// Raise the exception for an engine error.
@@ -160,18 +168,18 @@ fn compile(text: &str, deck: bool) -> Result<Built, Failure> {
 }
 
 /// The `sim` times given from Python, written into the model as `ergon run --stop` does.
-fn set_sim(c: &mut Compiled, times: Times) {
+fn set_sim(model: &mut ergon_model::Model, times: Times) {
     let mut setting = |v: f64| Setting {
-        value: c.model.pool.num(v),
+        value: model.pool.num(v),
         span: Span::default(),
     };
     let stop = times.stop.map(&mut setting);
     let print = times.print.map(&mut setting);
     if stop.is_some() {
-        c.model.sim.stop = stop;
+        model.sim.stop = stop;
     }
     if print.is_some() {
-        c.model.sim.print = print;
+        model.sim.print = print;
     }
 }
 
