@@ -12,6 +12,7 @@ mod outputs;
 mod params;
 mod progress;
 mod run;
+mod shards;
 mod sweep;
 
 use std::path::{Path, PathBuf};

@@ -24,7 +24,8 @@ use crate::{report_error, Exit, SolverArgs, TimeArgs};
 #[derive(Args)]
 pub struct SweepArgs {
     /// The model file (.erg) or 1973 card deck (.deck).
-    model: PathBuf,
+    #[arg(required_unless_present = "merge")]
+    model: Option<PathBuf>,
     /// A swept parameter or initial value: NAME=v1,v2,..., NAME=start:stop:count (evenly
     /// spaced) or NAME=start:stop:count:log. Several --param flags give every combination,
     /// the first varying slowest. Without --param, the model's `sweep` statements give the
@@ -57,6 +58,24 @@ pub struct SweepArgs {
     /// Worker threads (default: one per core).
     #[arg(short = 'j', long = "jobs", value_name = "N")]
     jobs: Option<usize>,
+    /// Run only share I of N of the cases (case k when (k - 1) mod N = I - 1), writing
+    /// their CSVs and the share's summary (`shard_I_of_N.summary.csv`, one status per case)
+    /// into the output directory; `--merge` joins the shares.
+    #[arg(long, value_name = "I/N", conflicts_with_all = ["merge", "slurm"])]
+    shard: Option<String>,
+    /// Join the shards' summaries found in these directories into one `summary.csv` (and
+    /// `frequency_response.csv`), as one unsharded run writes them, in -o DIR (default: the
+    /// first directory).
+    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with_all = ["model", "param", "slurm"])]
+    merge: Vec<PathBuf>,
+    /// Write a Slurm job-array script that runs the sweep as --shards shares
+    /// (`SLURM_ARRAY_TASK_ID`), a merge job that waits for it, and `submit.sh` that submits
+    /// both; nothing is run.
+    #[arg(long)]
+    slurm: bool,
+    /// The number of shares (array tasks) of --slurm (default: one per case, at most 1000).
+    #[arg(long, value_name = "N", requires = "slurm", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    shards: Option<u32>,
     /// Evaluate with the tape interpreter instead of native code.
     #[arg(long, hide = true)]
     interpret: bool,
@@ -159,6 +178,17 @@ fn model_request(decl: &ergon_model::ResponseDecl) -> ResponseRequest {
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
+    if !args.merge.is_empty() {
+        return crate::shards::merge(&args.merge, args.output.as_deref());
+    }
+    let Some(model_path) = args.model.as_deref() else {
+        report_error("give the model file (or --merge DIR...)");
+        return Err(Exit::INVALID);
+    };
+    let shard = match &args.shard {
+        Some(text) => Some(ergon_sweep::Shard::parse(text).map_err(|e| sweep_error(&e))?),
+        None => None,
+    };
     let mut base = run_options(&args.solver)?;
     let given = Given::from_flags(&args.solver.set, &args.times, None)?;
     base.overrides = given.overrides.clone();
@@ -169,15 +199,15 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| sweep_error(&e))?;
     let flag_request = request(args)?;
-    let (mut input, loaded) = input::load(&args.model, &base.overrides)?;
+    let (mut input, loaded) = input::load(model_path, &base.overrides)?;
     input.given(&given);
     let mut model = loaded.model;
-    given.apply(&mut model, &args.model)?;
+    given.apply(&mut model, model_path)?;
     let specs = merge_specs(&model.sweeps, flag_specs);
     if specs.is_empty() {
         report_error(&format!(
             "`{}` declares no sweep: give --param NAME=VALUES or write `sweep NAME = v1, v2, ...` in the model",
-            args.model.display()
+            model_path.display()
         ));
         return Err(Exit::INVALID);
     }
@@ -227,14 +257,18 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
         Some(d) => d.clone(),
         None => PathBuf::from(format!(
             "{}_sweep",
-            args.model
+            model_path
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "ergon".into())
         )),
     };
+    if args.slurm {
+        let shards = args.shards.map_or(cases.len().min(1000), |n| n as usize);
+        return crate::shards::write_slurm(&dir, shards.min(cases.len()), cases.len());
+    }
     crate::outputs::guard_dir(
-        &[("the model", args.model.as_path())],
+        &[("the model", model_path)],
         "-o",
         &dir,
         &crate::outputs::written_in_case_dir,
@@ -244,8 +278,29 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
 
     let title = input.title(&compiled);
     let header = header(&input, &compiled, plan.as_ref());
+    // A shard's files are named as the whole sweep's (case_007.csv of 18 cases).
     let total = cases.len();
-    let bar = progress(total);
+    let cases = match &shard {
+        Some(s) => s.select(&cases),
+        None => cases,
+    };
+    if let (Some(s), true) = (&shard, cases.is_empty()) {
+        // More shares than cases: this one has none, and says so in an empty part.
+        let swept: Vec<String> = specs.iter().map(|s| s.name.clone()).collect();
+        let outputs = header_outputs(&compiled, plan.as_ref());
+        let written =
+            ergon_sweep::write_summary(&dir.join(s.summary_name()), &swept, &outputs, &[])
+                .and_then(|_| match &request {
+                    Some(_) => {
+                        ergon_sweep::write_frequency_response(&dir.join(s.response_name()), &[])
+                            .map(|_| ())
+                    }
+                    None => Ok(()),
+                });
+        eprintln!("shard {}/{} of {total} cases has none", s.index, s.count);
+        return written.map_err(|e| sweep_error(&e));
+    }
+    let bar = progress(cases.len());
     let write_errors = Mutex::new(Vec::<String>::new());
     let notices = Mutex::new(None::<Vec<String>>);
     let interrupted = Mutex::new(Vec::<(usize, f64)>::new());
@@ -328,12 +383,21 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
     }
     let swept: Vec<String> = specs.iter().map(|s| s.name.clone()).collect();
     let outputs: Vec<String> = header_outputs(&compiled, plan.as_ref());
-    if let Err(e) = ergon_sweep::write_summary(&dir.join("summary.csv"), &swept, &outputs, &reports)
-    {
+    let summary = shard.map_or("summary.csv".to_string(), |s| s.summary_name());
+    if let Err(e) = ergon_sweep::write_summary(&dir.join(summary), &swept, &outputs, &reports) {
         file_error(e.to_string());
     }
-    if let Some(request) = &request {
-        write_response(&dir, &title, request, &reports, &mut file_error);
+    match (&request, &shard) {
+        (Some(request), None) => write_response(&dir, &title, request, &reports, &mut file_error),
+        // A shard's part of the response; the merge writes the whole file.
+        (Some(_), Some(s)) => {
+            if let Err(e) =
+                ergon_sweep::write_frequency_response(&dir.join(s.response_name()), &reports)
+            {
+                file_error(e.to_string());
+            }
+        }
+        (None, _) => {}
     }
 
     let count = |s: Status| reports.iter().filter(|r| r.status == s).count();
@@ -342,9 +406,14 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Exit> {
         .filter(|r| r.status != Status::Ok)
         .map(|r| r.case.number.to_string())
         .collect();
+    let ran = reports.len();
     let mut line = format!(
-        "{total} case{} in {:.2} s: {} ok, {} failed",
-        if total == 1 { "" } else { "s" },
+        "{ran} case{}{} in {:.2} s: {} ok, {} failed",
+        if ran == 1 { "" } else { "s" },
+        shard.map_or(String::new(), |s| format!(
+            " (shard {}/{} of {total})",
+            s.index, s.count
+        )),
         elapsed.as_secs_f64(),
         count(Status::Ok),
         count(Status::Failed)

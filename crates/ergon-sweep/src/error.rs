@@ -78,4 +78,15 @@ pub enum SweepError {
         #[source]
         source: std::io::Error,
     },
+    /// A `--shard` argument that is not `I/N` with 1 ≤ I ≤ N.
+    #[error("--shard `{text}`: {why}")]
+    BadShard {
+        /// The argument as given.
+        text: String,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// The shards given to `--merge` do not make one whole sweep.
+    #[error("cannot merge: {0}")]
+    Merge(String),
 }

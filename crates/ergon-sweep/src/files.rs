@@ -56,7 +56,7 @@ fn num(x: f64) -> String {
     format!("{x:?}")
 }
 
-fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError> {
+pub(crate) fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError> {
     let io = |source: std::io::Error| {
         SweepError::Output(ergon_output::OutputError::Io {
             path: path.to_path_buf(),

@@ -14,6 +14,7 @@ mod error;
 mod files;
 mod fit;
 mod runner;
+mod shard;
 mod signals;
 
 pub use cases::{cases, Case, ParamSpec, MAX_CASES};
@@ -27,4 +28,5 @@ pub use fit::{
     MIN_SAMPLES,
 };
 pub use runner::{check_names, run_case, run_sweep, CaseReport, Status, SweepSpec};
+pub use shard::{merge, Merged, Shard, MAX_SHARDS};
 pub use signals::{plan_response, Omega, ResponsePlan, ResponseRequest};
