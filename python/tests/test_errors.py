@@ -11,7 +11,8 @@ def test_a_syntax_error_names_its_line_and_column():
         ergon.loads("param m = 1\ncoord x = 0\nT = 1/2*m*x'^2 +\n", name="bad.erg")
     e = info.value
     assert e.file == "bad.erg"
-    assert (e.line, e.column) == (4, 1) or e.line == 3, (e.line, e.column)
+    assert (e.line, e.column) == (3, 17), (e.line, e.column)
+    assert e.message == "expected an expression after `+`"
     assert "bad.erg:" in e.rendered and "^" in e.rendered
     assert e.message in e.rendered
 
