@@ -14,6 +14,7 @@ mod params;
 mod plots;
 mod progress;
 mod run;
+mod shards;
 mod sweep;
 
 use std::path::{Path, PathBuf};

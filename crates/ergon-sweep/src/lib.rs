@@ -14,17 +14,19 @@ mod error;
 mod files;
 mod fit;
 mod runner;
+mod shard;
 mod signals;
 
 pub use cases::{cases, Case, ParamSpec, MAX_CASES};
 pub use error::SweepError;
 pub use files::{
-    case_file_name, create_dir, plot_bode, unwrapped_phases, write_case_csv,
-    write_frequency_response, write_summary, FREQUENCY_RESPONSE_COLUMNS,
+    case_file_name, create_dir, plot_bode, summary_header, unwrapped_phases, write_case_csv,
+    write_frequency_response, write_response_part, write_summary, FREQUENCY_RESPONSE_COLUMNS,
 };
 pub use fit::{
     fit_sine, frequency_point, last_periods, wrap_degrees, FitError, FrequencyPoint, SineFit,
     MIN_SAMPLES,
 };
 pub use runner::{check_names, run_case, run_sweep, CaseReport, Status, SweepSpec, MAX_THREADS};
+pub use shard::{merge, Merged, Shard, MAX_SHARDS};
 pub use signals::{plan_response, Omega, ResponsePlan, ResponseRequest};
