@@ -6,7 +6,7 @@ use std::path::Path;
 
 use ergon_output::{Panel, PlotOptions, Table};
 
-use crate::{CaseReport, SweepError};
+use crate::{CaseReport, FrequencyPoint, SweepError};
 
 /// The header of `frequency_response.csv`, exactly.
 /// `phase_deg` is wrapped into (−180, 180]; `phase_unwrapped_deg` is the same angle plus
@@ -60,7 +60,7 @@ fn num(x: f64) -> String {
     format!("{x:?}")
 }
 
-fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError> {
+pub(crate) fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError> {
     let io = |source: std::io::Error| {
         SweepError::Output(ergon_output::OutputError::Io {
             path: path.to_path_buf(),
@@ -78,6 +78,22 @@ fn write_records(path: &Path, records: &[Vec<String>]) -> Result<(), SweepError>
     ergon_output::write_file(path, &bytes).map_err(SweepError::Output)
 }
 
+/// The columns of `summary.csv` (see [`write_summary`]), also those of the Python package's
+/// summary table.
+pub fn summary_header(swept: &[String], outputs: &[String]) -> Vec<String> {
+    let mut header: Vec<String> = vec!["case".into()];
+    header.extend(swept.iter().cloned());
+    header.extend(["status", "message", "wall_s", "steps", "rhs_evals", "t_end"].map(String::from));
+    for name in outputs {
+        let mut column = name.clone();
+        while header.contains(&column) {
+            column.push_str("_final");
+        }
+        header.push(column);
+    }
+    header
+}
+
 /// `summary.csv`: one row per case with `case`, the swept values (one column per swept
 /// name), `status` (ok, failed, stopped), `message`, `wall_s`, `steps`, `rhs_evals`, `t_end`
 /// (the time of the last computed row) and the value of each output at that row. An output
@@ -89,17 +105,7 @@ pub fn write_summary(
     outputs: &[String],
     reports: &[CaseReport],
 ) -> Result<(), SweepError> {
-    let mut header: Vec<String> = vec!["case".into()];
-    header.extend(swept.iter().cloned());
-    header.extend(["status", "message", "wall_s", "steps", "rhs_evals", "t_end"].map(String::from));
-    for name in outputs {
-        let mut column = name.clone();
-        while header.contains(&column) {
-            column.push_str("_final");
-        }
-        header.push(column);
-    }
-    let mut records = vec![header];
+    let mut records = vec![summary_header(swept, outputs)];
     for r in reports {
         let mut row = vec![r.case.number.to_string()];
         row.extend(
@@ -139,14 +145,55 @@ pub fn write_frequency_response(
     let unwrapped = unwrapped_phases(reports, omega_name);
     for (r, u) in reports.iter().zip(unwrapped) {
         if let (Some(Ok(p)), Some(u)) = (&r.response, u) {
-            records.push(vec![
-                r.case.number.to_string(),
-                num(p.omega),
-                num(p.freq_hz()),
-                num(p.amplitude_ratio),
-                num(p.phase_deg),
-                num(u),
-            ]);
+            let mut row = fitted_columns(r.case.number, p);
+            row.push(num(u));
+            records.push(row);
+        }
+    }
+    write_records(path, &records)?;
+    Ok(records.len() - 1)
+}
+
+/// The columns of a fitted point before the unwrapped phase.
+fn fitted_columns(case: usize, p: &FrequencyPoint) -> Vec<String> {
+    vec![
+        case.to_string(),
+        num(p.omega),
+        num(p.freq_hz()),
+        num(p.amplitude_ratio),
+        num(p.phase_deg),
+    ]
+}
+
+/// The last column of a shard's part of the response, in place of the unwrapped phase:
+/// unwrapping needs every frequency of a curve, so the merge unwraps (see
+/// [`unwrap_along`]) and the part carries each case's curve instead.
+pub(crate) const PART_GROUP_COLUMN: &str = "curve";
+
+/// The header of a shard's part of the response: the columns before the unwrapped phase,
+/// then [`PART_GROUP_COLUMN`].
+pub(crate) fn part_header() -> Vec<String> {
+    let mut header: Vec<String> = FREQUENCY_RESPONSE_COLUMNS[..5]
+        .iter()
+        .map(|c| c.to_string())
+        .collect();
+    header.push(PART_GROUP_COLUMN.to_string());
+    header
+}
+
+/// A shard's part of `frequency_response.csv`: its fitted points with their curve (the
+/// other swept values), to be joined and unwrapped by the merge.
+pub fn write_response_part(
+    path: &Path,
+    reports: &[CaseReport],
+    omega_name: &str,
+) -> Result<usize, SweepError> {
+    let mut records = vec![part_header()];
+    for r in reports {
+        if let Some(Ok(p)) = &r.response {
+            let mut row = fitted_columns(r.case.number, p);
+            row.push(group_label(r, omega_name));
+            records.push(row);
         }
     }
     write_records(path, &records)?;
@@ -165,27 +212,42 @@ fn group_label(r: &CaseReport, omega_name: &str) -> String {
 }
 
 /// Each case's phase in degrees, unwrapped along frequency within its group (the cases
-/// with the same other swept values): the lowest frequency keeps its wrapped phase, and each
-/// next one is its wrapped phase plus the multiple of 360° nearest the previous. `None` for a
-/// case with no fitted point.
+/// with the same other swept values; see [`unwrap_along`]). `None` for a case with no fitted
+/// point.
 pub fn unwrapped_phases(reports: &[CaseReport], omega_name: &str) -> Vec<Option<f64>> {
     let mut out = vec![None; reports.len()];
-    let mut order: Vec<(String, f64, usize, f64)> = reports
+    let (index, points): (Vec<usize>, Vec<(String, f64, f64)>) = reports
         .iter()
         .enumerate()
         .filter_map(|(i, r)| match &r.response {
-            Some(Ok(p)) => Some((group_label(r, omega_name), p.omega, i, p.phase_deg)),
+            Some(Ok(p)) => Some((i, (group_label(r, omega_name), p.omega, p.phase_deg))),
             _ => None,
         })
-        .collect();
-    order.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        .unzip();
+    for (i, u) in index.into_iter().zip(unwrap_along(&points)) {
+        out[i] = Some(u);
+    }
+    out
+}
+
+/// Phases `(curve, omega, wrapped degrees)` unwrapped along omega within each curve: the
+/// lowest frequency keeps its wrapped phase, and each next one is its wrapped phase plus the
+/// multiple of 360° nearest the previous. In the order given.
+pub(crate) fn unwrap_along(points: &[(String, f64, f64)]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (pa, pb) = (&points[a], &points[b]);
+        pa.0.cmp(&pb.0).then(pa.1.total_cmp(&pb.1))
+    });
+    let mut out = vec![0.0; points.len()];
     let mut prev: Option<(&str, f64)> = None;
-    for (label, _, i, phase) in &order {
+    for i in order {
+        let (label, _, phase) = &points[i];
         let value = match prev {
             Some((l, last)) if l == label => phase + 360.0 * ((last - phase) / 360.0).round(),
             _ => *phase,
         };
-        out[*i] = Some(value);
+        out[i] = value;
         prev = Some((label, value));
     }
     out
