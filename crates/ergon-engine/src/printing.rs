@@ -253,6 +253,30 @@ fn constraint_sections_text(c: &Compiled, k: &ergon_mech::ConstraintEquations, s
     }
 }
 
+/// `g*symbol` as text: `symbol` alone for a coefficient of 1, a sum in parentheses.
+fn product_text(c: &Compiled, g: ExprId, symbol: String) -> String {
+    let pool = &c.model.pool;
+    if pool.as_number(g).is_some_and(|x| x.is_one()) {
+        symbol
+    } else if is_sum(c, g) {
+        format!("({})*{symbol}", pool.display(g))
+    } else {
+        format!("{}*{symbol}", pool.display(g))
+    }
+}
+
+/// [`product_text`] in LaTeX.
+fn product_latex(c: &Compiled, g: ExprId, symbol: String) -> String {
+    let pool = &c.model.pool;
+    if pool.as_number(g).is_some_and(|x| x.is_one()) {
+        symbol
+    } else if is_sum(c, g) {
+        format!("\\left({}\\right) {symbol}", pool.latex(g))
+    } else {
+        format!("{} {symbol}", pool.latex(g))
+    }
+}
+
 /// `G[k, i]*lambda_k` of the equation of coordinate `i`.
 fn multiplier_terms_text(
     c: &Compiled,
@@ -265,17 +289,7 @@ fn multiplier_terms_text(
         .iter()
         .zip(&k.jacobian)
         .filter(|(_, row)| !is_zero(c, row[i]))
-        .map(|(con, row)| {
-            let g = row[i];
-            let lambda = pool.display(con.multiplier);
-            if pool.as_number(g).is_some_and(|x| x.is_one()) {
-                format!("{lambda}")
-            } else if is_sum(c, g) {
-                format!("({})*{lambda}", pool.display(g))
-            } else {
-                format!("{}*{lambda}", pool.display(g))
-            }
-        })
+        .map(|(con, row)| product_text(c, row[i], pool.display(con.multiplier).to_string()))
         .collect()
 }
 
@@ -294,16 +308,7 @@ fn constraint_equations_text(c: &Compiled, k: &ergon_mech::ConstraintEquations, 
             .iter()
             .zip(row)
             .filter(|(_, g)| !is_zero(c, **g))
-            .map(|(coord, g)| {
-                let acc = format!("{}''", coord.name);
-                if pool.as_number(*g).is_some_and(|x| x.is_one()) {
-                    acc
-                } else if is_sum(c, *g) {
-                    format!("({})*{acc}", pool.display(*g))
-                } else {
-                    format!("{}*{acc}", pool.display(*g))
-                }
-            })
+            .map(|(coord, g)| product_text(c, *g, format!("{}''", coord.name)))
             .collect();
         let _ = writeln!(
             s,
@@ -326,16 +331,7 @@ fn multiplier_terms_latex(
         .iter()
         .zip(&k.jacobian)
         .filter(|(_, row)| !is_zero(c, row[i]))
-        .map(|(con, row)| {
-            let (g, lambda) = (row[i], pool.latex(con.multiplier));
-            if pool.as_number(g).is_some_and(|x| x.is_one()) {
-                lambda
-            } else if is_sum(c, g) {
-                format!("\\left({}\\right) {lambda}", pool.latex(g))
-            } else {
-                format!("{} {lambda}", pool.latex(g))
-            }
-        })
+        .map(|(con, row)| product_latex(c, row[i], pool.latex(con.multiplier)))
         .collect()
 }
 
@@ -349,16 +345,7 @@ fn constraint_equations_latex(c: &Compiled, k: &ergon_mech::ConstraintEquations,
             .iter()
             .zip(row)
             .filter(|(_, g)| !is_zero(c, **g))
-            .map(|(coord, g)| {
-                let acc = pool.latex(coord.qdd);
-                if pool.as_number(*g).is_some_and(|x| x.is_one()) {
-                    acc
-                } else if is_sum(c, *g) {
-                    format!("\\left({}\\right) {acc}", pool.latex(*g))
-                } else {
-                    format!("{} {acc}", pool.latex(*g))
-                }
-            })
+            .map(|(coord, g)| product_latex(c, *g, pool.latex(coord.qdd)))
             .collect();
         let sep = if r + 1 < m { " \\\\" } else { "" };
         let _ = writeln!(

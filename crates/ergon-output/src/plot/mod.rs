@@ -194,15 +194,7 @@ pub fn plot_svg(
     panels: &[Panel],
     opts: &PlotOptions,
 ) -> Result<String, OutputError> {
-    check(table, panels, opts)?;
-    let mut svg = String::new();
-    render(
-        SVGBackend::with_string(&mut svg, (opts.width, opts.height)).into_drawing_area(),
-        table,
-        panels,
-        opts,
-    )?;
-    Ok(svg)
+    svg_figure(table, panels, opts).map(|(svg, _)| svg)
 }
 
 /// Where [`plot_panels`] would draw each part of the figure, without writing it.
@@ -211,14 +203,24 @@ pub fn layout_of(
     panels: &[Panel],
     opts: &PlotOptions,
 ) -> Result<FigureGeometry, OutputError> {
+    svg_figure(table, panels, opts).map(|(_, geometry)| geometry)
+}
+
+/// The figure drawn as SVG text, with where each part of it was drawn.
+fn svg_figure(
+    table: &Table,
+    panels: &[Panel],
+    opts: &PlotOptions,
+) -> Result<(String, FigureGeometry), OutputError> {
     check(table, panels, opts)?;
     let mut svg = String::new();
-    render(
+    let geometry = render(
         SVGBackend::with_string(&mut svg, (opts.width, opts.height)).into_drawing_area(),
         table,
         panels,
         opts,
-    )
+    )?;
+    Ok((svg, geometry))
 }
 
 fn check(table: &Table, panels: &[Panel], opts: &PlotOptions) -> Result<(), OutputError> {
